@@ -45,7 +45,8 @@ def walk():
 
 class LinearTwinQ(nn.Module):
     """Twin critics with known outputs: Q_i(obs, a) = a . W_i + C_i[row], [2, B, 1],
-    behind TwinQ's interface (a `weights` list, optional detached `weights`)."""
+    behind TwinQ's interface (`weights`, a taped forward and the two backwards), each
+    backward written from that formula."""
 
     def __init__(self, w: np.ndarray, c: np.ndarray):
         super().__init__()
@@ -56,14 +57,27 @@ class LinearTwinQ(nn.Module):
             ]
         )
 
-    def forward(self, obs, action, weights=None):
-        w, c = self.weights if weights is None else weights
-        return torch.baddbmm(c, action.expand(2, -1, -1), w)
+    def forward(self, obs, action):
+        return self.taped(obs, action)[0]
+
+    def taped(self, obs, action):
+        w, c = self.weights
+        return torch.baddbmm(c, action.expand(2, -1, -1), w), action
+
+    def backward(self, action, d_q):
+        w, c = self.weights
+        w.grad = torch.stack([action.T @ d_q[i] for i in range(2)])
+        c.grad = d_q.clone()
+
+    def action_gradient(self, action, d_q, act_dim):
+        w, _ = self.weights
+        return sum(d_q[i] @ w[i].T for i in range(2))
 
 
 class FixedActor(nn.Module):
     """An actor whose samples are given: (action, log_prob) as parameters for the
-    current observations, as constants for the next ones."""
+    current observations, as constants for the next ones. Its backward hands the
+    parameters the gradients the update passes it."""
 
     def __init__(self, action, log_prob, next_action, next_log_prob):
         super().__init__()
@@ -77,6 +91,15 @@ class FixedActor(nn.Module):
             return self.next_action, self.next_log_prob
         assert bool(torch.all(obs[:, 0] == 0.0)), "sampled at neither obs nor next_obs"
         return self.action, self.log_prob
+
+    def sample_taped(self, obs):
+        action, log_prob = self.sample(obs)
+        assert action is self.action, "the actor's loss must be taped at obs"
+        return action.detach(), log_prob.detach(), None
+
+    def backward(self, tape, d_action, d_log_prob):
+        self.action.grad = d_action.clone()
+        self.log_prob.grad = torch.full_like(self.log_prob, float(d_log_prob))
 
 
 def make_case(walk, seed: int = 0, log_prob_shift: float = 0.0, autotune: bool = True):
@@ -250,6 +273,59 @@ def test_log_prob_agrees_with_torch_distributions_normal_through_tanh(walk):
     assert log_prob.shape == (512, 1)
     assert (log_prob - reference).abs().max().item() <= 1e-4
     assert reference.std().item() > 0.5  # varied samples, not one repeated value
+
+
+def autograd_grads(module, loss) -> list[torch.Tensor]:
+    for p in module.parameters():
+        p.grad = None
+    loss.backward()
+    return [p.grad.clone() for p in module.parameters()]
+
+
+def test_the_actors_written_out_backward_is_autograds(walk):
+    """Actor.backward against autograd through sample(), in float64, with two log-std
+    entries past the clamp (their gradient must stop there)."""
+    torch.manual_seed(0)
+    actor = walk.Actor(OBS_DIM, ACT_DIM, 16, torch.ones(OBS_DIM)).double()
+    with torch.no_grad():
+        actor.head.bias[ACT_DIM : ACT_DIM + 2] = 5.0  # above LOG_STD_MAX
+    obs = torch.randn(64, OBS_DIM, dtype=torch.float64)
+    d_action = torch.randn(64, ACT_DIM, dtype=torch.float64)
+    d_log_prob = 0.37
+    torch.manual_seed(1)
+    action, log_prob = actor.sample(obs)
+    want = autograd_grads(
+        actor, (d_action * action).sum() + d_log_prob * log_prob.sum()
+    )
+    torch.manual_seed(1)  # the same noise
+    with torch.no_grad():
+        _, _, tape = actor.sample_taped(obs)
+        actor.backward(tape, d_action, d_log_prob)
+    got = [p.grad for p in actor.parameters()]
+    assert [g.shape for g in got] == [w.shape for w in want]
+    for g, w in zip(got, want):
+        torch.testing.assert_close(g, w, rtol=1e-8, atol=1e-10)
+    clamped = want[-1][ACT_DIM : ACT_DIM + 2]  # the head's bias, log-std half
+    assert torch.all(clamped == 0.0) and torch.all(want[-1][ACT_DIM + 2 :] != 0.0)
+
+
+def test_the_twin_critics_written_out_backwards_are_autograds(walk):
+    """TwinQ.backward (the critics' weights) and TwinQ.action_gradient (the action, the
+    two Qs summed) against autograd, in float64."""
+    torch.manual_seed(0)
+    critic = walk.TwinQ(OBS_DIM, ACT_DIM, 16).double()
+    obs = torch.randn(64, OBS_DIM, dtype=torch.float64)
+    action = torch.rand(64, ACT_DIM, dtype=torch.float64).mul(2).sub(1)
+    d_q = torch.randn(2, 64, 1, dtype=torch.float64)
+    action.requires_grad_(True)
+    want = autograd_grads(critic, (d_q * critic(obs, action)).sum())
+    with torch.no_grad():
+        q, tape = critic.taped(obs, action.detach())
+        critic.backward(tape, d_q)
+        d_action = critic.action_gradient(tape, d_q, ACT_DIM)
+    for g, w in zip((p.grad for p in critic.parameters()), want):
+        torch.testing.assert_close(g, w, rtol=1e-8, atol=1e-10)
+    torch.testing.assert_close(d_action, action.grad, rtol=1e-8, atol=1e-10)
 
 
 def test_deterministic_action_is_tanh_of_the_mean(walk):

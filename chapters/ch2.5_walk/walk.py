@@ -246,16 +246,41 @@ class Actor(nn.Module):
     def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """A reparameterised sample and its log-probability, with tanh's change of
         variables: log pi(a) = log N(u; mean, std) - sum log(1 - tanh(u)^2)."""
-        mean, log_std = self(obs)
-        eps = torch.randn_like(mean)
-        action = torch.tanh(mean + log_std.exp() * eps)
+        action, log_prob, _ = self.sample_taped(obs)
+        return action, log_prob
+
+    def sample_taped(self, obs: torch.Tensor):
+        """sample(), keeping the intermediate values its backward reads."""
+        x = obs * self.obs_mask
+        h1 = F.linear(x, self.trunk[0].weight, self.trunk[0].bias).relu_()
+        h2 = F.linear(h1, self.trunk[2].weight, self.trunk[2].bias).relu_()
+        mean, raw_log_std = F.linear(h2, self.head.weight, self.head.bias).chunk(2, -1)
+        log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
+        std, eps = log_std.exp(), torch.randn_like(mean)
+        action = torch.tanh(mean + std * eps)
+        slope = 1.0 - action.square()  # tanh'(u)
         log_prob = (
-            -0.5 * eps.square()
-            - log_std
-            - HALF_LOG_2PI
-            - torch.log(1.0 - action.square() + 1e-6)
+            -0.5 * eps.square() - log_std - HALF_LOG_2PI - torch.log(slope + 1e-6)
         )
-        return action, log_prob.sum(dim=-1, keepdim=True)
+        tape = (x, h1, h2, raw_log_std, std, eps, action, slope)
+        return action, log_prob.sum(dim=-1, keepdim=True), tape
+
+    def backward(self, tape, d_action: torch.Tensor, d_log_prob) -> None:
+        """Set each parameter's .grad for a loss whose gradient is `d_action` [batch,
+        act] through the action and `d_log_prob` (the same for every sample) through
+        log pi. The chain rule, written out: the reverse of sample_taped."""
+        x, h1, h2, raw_log_std, std, eps, action, slope = tape
+        # d log pi / d a = 2a / (1 - a^2 + 1e-6); a = tanh(u), u = mean + std * eps
+        d_u = (d_action + d_log_prob * 2.0 * action / (slope + 1e-6)) * slope
+        in_range = (raw_log_std >= LOG_STD_MIN) & (raw_log_std <= LOG_STD_MAX)
+        d_log_std = (d_u * std * eps - d_log_prob) * in_range  # log pi has -log_std
+        d_out = torch.cat([d_u, d_log_std], dim=-1)
+        head, middle, first = self.head, self.trunk[2], self.trunk[0]
+        head.weight.grad, head.bias.grad = d_out.t() @ h2, d_out.sum(dim=0)
+        d_h2 = relu_backward(d_out @ head.weight, h2)
+        middle.weight.grad, middle.bias.grad = d_h2.t() @ h1, d_h2.sum(dim=0)
+        d_h1 = relu_backward(d_h2 @ middle.weight, h1)
+        first.weight.grad, first.bias.grad = d_h1.t() @ x, d_h1.sum(dim=0)
 
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         """The deterministic policy used for evaluation and export: tanh of the mean."""
@@ -277,16 +302,46 @@ class TwinQ(nn.Module):
                     nn.Parameter(torch.empty(shape).uniform_(-bound, bound))
                 )
 
-    def forward(
-        self, obs: torch.Tensor, action: torch.Tensor, weights=None
-    ) -> torch.Tensor:
-        """Q1 and Q2 of each (obs, action), shape [2, batch, 1]. Pass detached `weights`
-        to let gradients reach the action but not the critics."""
-        w1, b1, w2, b2, w3, b3 = self.weights if weights is None else weights
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """Q1 and Q2 of each (obs, action), shape [2, batch, 1]."""
+        return self.taped(obs, action)[0]
+
+    def taped(self, obs: torch.Tensor, action: torch.Tensor):
+        """forward(), keeping the intermediate values its backward reads."""
+        w1, b1, w2, b2, w3, b3 = self.weights
         x = torch.cat([obs, action], dim=-1).expand(2, -1, -1)
-        x = torch.relu(torch.baddbmm(b1, x, w1))
-        x = torch.relu(torch.baddbmm(b2, x, w2))
-        return torch.baddbmm(b3, x, w3)
+        h1 = torch.baddbmm(b1, x, w1).relu_()
+        h2 = torch.baddbmm(b2, h1, w2).relu_()
+        return torch.baddbmm(b3, h2, w3), (x, h1, h2)
+
+    def backward_to_h1(self, tape, d_q: torch.Tensor):
+        """From dL/dQ [2, batch, 1] down to the first hidden layer's pre-activation."""
+        x, h1, h2 = tape
+        w1, b1, w2, b2, w3, b3 = self.weights
+        d_h2 = relu_backward(d_q * w3.transpose(1, 2), h2)  # an outer product per Q
+        return relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), h1), d_h2
+
+    def backward(self, tape, d_q: torch.Tensor) -> None:
+        """Set each weight's .grad for a loss whose gradient is `d_q` [2, batch, 1]."""
+        x, h1, h2 = tape
+        d_h1, d_h2 = self.backward_to_h1(tape, d_q)
+        grads = []
+        for inputs, d_y in ((x, d_h1), (h1, d_h2), (h2, d_q)):
+            grads += [torch.bmm(inputs.transpose(1, 2), d_y), d_y.sum(1, keepdim=True)]
+        for w, g in zip(self.weights, grads):
+            w.grad = g
+
+    def action_gradient(self, tape, d_q: torch.Tensor, act_dim: int) -> torch.Tensor:
+        """dL/d action [batch, act] for a loss whose gradient is `d_q`, summed over
+        the two Qs; the critics' own weights get no gradient."""
+        d_h1, _ = self.backward_to_h1(tape, d_q)
+        w_action = self.weights[0][:, -act_dim:, :]
+        return torch.bmm(d_h1, w_action.transpose(1, 2)).sum(dim=0)
+
+
+def relu_backward(d_out: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
+    """The gradient through out = relu(z): it passes where out > 0."""
+    return torch.ops.aten.threshold_backward(d_out, out, 0.0)
 
 
 @dataclass
@@ -300,7 +355,7 @@ class Learner:
     log_alpha: torch.Tensor
     critic_opt: torch.optim.Adam
     actor_opt: torch.optim.Adam
-    """Steps the actor and, with --autotune, log_alpha: both after one backward."""
+    """Steps the actor and, with --autotune, log_alpha, in one step."""
     target_entropy: float
     autotune: bool
 
@@ -367,45 +422,44 @@ class ReplayBuffer:
 
 
 # ANCHOR: update
+@torch.no_grad()  # the backward is written out, so autograd records nothing
 def sac_update(
     learner: Learner, batch: list[torch.Tensor], gamma: float, tau: float
 ) -> torch.Tensor:
     """One SAC gradient step: critics, then actor and temperature, then the targets."""
     actor, critic = learner.actor, learner.critic
     obs, action, reward, next_obs, terminated = batch
-    alpha = learner.log_alpha.detach().exp()
+    alpha, n = learner.log_alpha.exp(), obs.shape[0]
 
     # Critics regress onto r + gamma * (1 - terminated) * (min target Q - alpha log pi)
     # at the next state, with the next action drawn from the current policy.
-    with torch.no_grad():
-        next_action, next_log_prob = actor.sample(next_obs)
-        next_q = learner.critic_target(next_obs, next_action).min(dim=0).values
-        target = reward + gamma * (1.0 - terminated) * (next_q - alpha * next_log_prob)
-    # The mean squared error of Q1 plus that of Q2.
-    q_loss = (critic(obs, action) - target).square().mean(dim=(1, 2)).sum()
-    learner.critic_opt.zero_grad(set_to_none=True)
-    q_loss.backward()
+    next_action, next_log_prob = actor.sample(next_obs)
+    next_q = learner.critic_target(next_obs, next_action).min(dim=0).values
+    target = reward + gamma * (1.0 - terminated) * (next_q - alpha * next_log_prob)
+    # The mean squared error of Q1 plus that of Q2: dL/dQ = 2 (Q - target) / n.
+    q, tape = critic.taped(obs, action)
+    error = q - target
+    q_loss = error.square().mean(dim=(1, 2)).sum()
+    critic.backward(tape, error * (2.0 / n))
     learner.critic_opt.step()
 
-    # The actor maximises min Q - alpha log pi through the freshly updated critics,
-    # whose weights are detached here so the actor's loss computes no critic gradients
-    # at all.
-    new_action, log_prob = actor.sample(obs)
-    frozen = [w.detach() for w in critic.weights]
-    q_new = critic(obs, new_action, frozen).min(dim=0).values
-    loss = (alpha * log_prob - q_new).mean()
-    if learner.autotune:  # raise alpha when entropy < target, lower it when above
-        entropy_gap = log_prob.detach() + learner.target_entropy
-        loss = loss - (learner.log_alpha.exp() * entropy_gap).mean()
-    learner.actor_opt.zero_grad(set_to_none=True)
-    loss.backward()  # the two losses share no parameters: one backward serves both
+    # The actor maximises min Q - alpha log pi through the freshly updated critics:
+    # L = mean(alpha log pi - min(Q1, Q2)), so dL/dQ is -1/n at the smaller Q of each
+    # sample (Q1 on a tie) and dL/d log pi is alpha/n.
+    new_action, log_prob, actor_tape = actor.sample_taped(obs)
+    q_new, tape = critic.taped(obs, new_action)
+    q1_is_min = (q_new[0] <= q_new[1]).to(q_new.dtype)
+    d_q = torch.stack([q1_is_min, 1.0 - q1_is_min]) * (-1.0 / n)
+    d_action = critic.action_gradient(tape, d_q, new_action.shape[-1])
+    actor.backward(actor_tape, d_action, alpha / n)
+    if learner.autotune:  # L_alpha = -mean(alpha (log pi + target entropy)): raise
+        # alpha when the entropy is below its target, lower it when above
+        entropy_gap = log_prob + learner.target_entropy
+        learner.log_alpha.grad = -(alpha * entropy_gap).mean()
     learner.actor_opt.step()
 
     # Targets trail the critics: theta_targ <- theta_targ + tau * (theta - theta_targ).
-    with torch.no_grad():
-        torch._foreach_lerp_(
-            list(learner.critic_target.weights), list(critic.weights), tau
-        )
+    torch._foreach_lerp_(list(learner.critic_target.weights), list(critic.weights), tau)
     return q_loss
 
 
