@@ -69,9 +69,11 @@ class LinearTwinQ(nn.Module):
         w.grad = torch.stack([action.T @ d_q[i] for i in range(2)])
         c.grad = d_q.clone()
 
-    def action_gradient(self, action, d_q, act_dim):
+    def action_gradient_of_min(self, action, q, scale, act_dim):
+        """scale * d/d a of min_i Q_i = scale * W_i of the smaller Q (Q1 on a tie)."""
         w, _ = self.weights
-        return sum(d_q[i] @ w[i].T for i in range(2))
+        smaller = torch.where(q[0] <= q[1], 0, 1).view(-1)
+        return scale * w[smaller, :, 0]
 
 
 class FixedActor(nn.Module):
@@ -85,17 +87,17 @@ class FixedActor(nn.Module):
         self.log_prob = nn.Parameter(torch.tensor(log_prob))
         self.register_buffer("next_action", torch.tensor(next_action))
         self.register_buffer("next_log_prob", torch.tensor(next_log_prob))
-
-    def sample(self, obs):
-        if bool(torch.all(obs[:, 0] == NEXT)):
-            return self.next_action, self.next_log_prob
-        assert bool(torch.all(obs[:, 0] == 0.0)), "sampled at neither obs nor next_obs"
-        return self.action, self.log_prob
+        self.act_dim = ACT_DIM
 
     def sample_taped(self, obs):
-        action, log_prob = self.sample(obs)
-        assert action is self.action, "the actor's loss must be taped at obs"
-        return action.detach(), log_prob.detach(), None
+        """The update asks once, for next_obs then obs stacked: the next samples, then
+        the current ones, detached (their gradient comes through backward)."""
+        n = obs.shape[0] // 2
+        assert bool(torch.all(obs[:n, 0] == NEXT)), "the first half must be next_obs"
+        assert bool(torch.all(obs[n:, 0] == 0.0)), "the second half must be obs"
+        action = torch.cat([self.next_action, self.action.detach()])
+        log_prob = torch.cat([self.next_log_prob, self.log_prob.detach()])
+        return action, log_prob, ()
 
     def backward(self, tape, d_action, d_log_prob):
         self.action.grad = d_action.clone()
@@ -127,9 +129,7 @@ def make_case(walk, seed: int = 0, log_prob_shift: float = 0.0, autotune: bool =
     log_alpha = torch.tensor(
         math.log(ALPHA), dtype=torch.float64, requires_grad=autotune
     )
-    actor_params = [{"params": actor.parameters()}]
-    if autotune:
-        actor_params.append({"params": [log_alpha]})
+    actor_params = list(actor.parameters()) + ([log_alpha] if autotune else [])
     learner = walk.Learner(
         actor=actor,
         critic=critic,
@@ -310,22 +310,56 @@ def test_the_actors_written_out_backward_is_autograds(walk):
 
 
 def test_the_twin_critics_written_out_backwards_are_autograds(walk):
-    """TwinQ.backward (the critics' weights) and TwinQ.action_gradient (the action, the
-    two Qs summed) against autograd, in float64."""
+    """TwinQ.backward (the critics' weights, for any dL/dQ) and
+    TwinQ.action_gradient_of_min (the action, through min(Q1, Q2)) against autograd,
+    in float64."""
     torch.manual_seed(0)
     critic = walk.TwinQ(OBS_DIM, ACT_DIM, 16).double()
     obs = torch.randn(64, OBS_DIM, dtype=torch.float64)
     action = torch.rand(64, ACT_DIM, dtype=torch.float64).mul(2).sub(1)
     d_q = torch.randn(2, 64, 1, dtype=torch.float64)
-    action.requires_grad_(True)
+    with torch.no_grad():  # shift Q2 so that each Q is the smaller on about half
+        q = critic(obs, action)
+        critic.weights[-1][1] += (q[0] - q[1]).median()
     want = autograd_grads(critic, (d_q * critic(obs, action)).sum())
+    action.requires_grad_(True)
+    q = critic(obs, action)
+    assert 0 < int((q[0] <= q[1]).sum()) < 64, "rows where each Q is the smaller"
+    (-0.3 * q.min(dim=0).values).sum().backward()
     with torch.no_grad():
         q, tape = critic.taped(obs, action.detach())
         critic.backward(tape, d_q)
-        d_action = critic.action_gradient(tape, d_q, ACT_DIM)
+        d_action = critic.action_gradient_of_min(tape, q, -0.3, ACT_DIM)
     for g, w in zip((p.grad for p in critic.parameters()), want):
         torch.testing.assert_close(g, w, rtol=1e-8, atol=1e-10)
     torch.testing.assert_close(d_action, action.grad, rtol=1e-8, atol=1e-10)
+
+
+def test_lean_adam_steps_as_torch_adam_does_bit_for_bit(walk):
+    """LeanAdam skips Adam.step's bookkeeping, not its arithmetic: the same parameters
+    after several steps, also when its state came from a checkpoint."""
+    torch.manual_seed(0)
+    start = [torch.randn(31, 16), torch.randn(16), torch.randn(())]
+    grads = [[torch.randn_like(p) for p in start] for _ in range(5)]
+
+    def run(opt_class, steps, params=None, state=None):
+        params = params or [p.clone().requires_grad_(True) for p in start]
+        opt = opt_class(params, lr=3e-2, fused=True)
+        if state is not None:
+            opt.load_state_dict(state)
+        for g in steps:
+            for p, gi in zip(params, g):
+                p.grad = gi.clone()
+            opt.step()
+        return params, opt
+
+    want, _ = run(torch.optim.Adam, grads)
+    got, _ = run(walk.LeanAdam, grads)
+    halfway, opt = run(walk.LeanAdam, grads[:2])
+    resumed, _ = run(walk.LeanAdam, grads[2:], halfway, opt.state_dict())
+    for w, g, r in zip(want, got, resumed):
+        assert torch.equal(w, g) and torch.equal(w, r)
+    assert not torch.equal(want[0], start[0])
 
 
 def test_deterministic_action_is_tanh_of_the_mean(walk):

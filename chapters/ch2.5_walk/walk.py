@@ -238,6 +238,7 @@ class Actor(nn.Module):
             nn.Linear(obs_dim, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()
         )
         self.head = nn.Linear(hidden, 2 * act_dim)  # mean and log-std from one matmul
+        self.act_dim = act_dim
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         mean, log_std = self.head(self.trunk(obs * self.obs_mask)).chunk(2, dim=-1)
@@ -252,8 +253,8 @@ class Actor(nn.Module):
     def sample_taped(self, obs: torch.Tensor):
         """sample(), keeping the intermediate values its backward reads."""
         x = obs * self.obs_mask
-        h1 = F.linear(x, self.trunk[0].weight, self.trunk[0].bias).relu_()
-        h2 = F.linear(h1, self.trunk[2].weight, self.trunk[2].bias).relu_()
+        h1 = linear_relu(x, self.trunk[0])
+        h2 = linear_relu(h1, self.trunk[2])
         mean, raw_log_std = F.linear(h2, self.head.weight, self.head.bias).chunk(2, -1)
         log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
         std, eps = log_std.exp(), torch.randn_like(mean)
@@ -310,15 +311,17 @@ class TwinQ(nn.Module):
         """forward(), keeping the intermediate values its backward reads."""
         w1, b1, w2, b2, w3, b3 = self.weights
         x = torch.cat([obs, action], dim=-1).expand(2, -1, -1)
-        h1 = torch.baddbmm(b1, x, w1).relu_()
-        h2 = torch.baddbmm(b2, h1, w2).relu_()
-        return torch.baddbmm(b3, h2, w3), (x, h1, h2)
+        # bias added in place: baddbmm would first copy it across the whole batch
+        h1 = torch.bmm(x, w1).add_(b1).relu_()
+        h2 = torch.bmm(h1, w2).add_(b2).relu_()
+        return torch.bmm(h2, w3).add_(b3), (x, h1, h2)
 
     def backward_to_h1(self, tape, d_q: torch.Tensor):
         """From dL/dQ [2, batch, 1] down to the first hidden layer's pre-activation."""
         x, h1, h2 = tape
         w1, b1, w2, b2, w3, b3 = self.weights
-        d_h2 = relu_backward(d_q * w3.transpose(1, 2), h2)  # an outer product per Q
+        # the outer product d_q w3^T, masked: the mask first, the scale in place
+        d_h2 = relu_backward(w3.transpose(1, 2), h2).mul_(d_q)
         return relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), h1), d_h2
 
     def backward(self, tape, d_q: torch.Tensor) -> None:
@@ -331,17 +334,79 @@ class TwinQ(nn.Module):
         for w, g in zip(self.weights, grads):
             w.grad = g
 
-    def action_gradient(self, tape, d_q: torch.Tensor, act_dim: int) -> torch.Tensor:
-        """dL/d action [batch, act] for a loss whose gradient is `d_q`, summed over
-        the two Qs; the critics' own weights get no gradient."""
-        d_h1, _ = self.backward_to_h1(tape, d_q)
-        w_action = self.weights[0][:, -act_dim:, :]
-        return torch.bmm(d_h1, w_action.transpose(1, 2)).sum(dim=0)
+    def action_gradient_of_min(
+        self, tape, q: torch.Tensor, scale: float, act_dim: int
+    ) -> torch.Tensor:
+        """d/d action [batch, act] of scale * min(Q1, Q2) per sample. Each sample's
+        gradient flows through its smaller Q alone (Q1 on a tie), so each critic
+        backpropagates only its own rows: half the work of running both on all of
+        them. The critics' weights get no gradient."""
+        x, h1, h2 = tape
+        w1, b1, w2, b2, w3, b3 = self.weights
+        q1_smaller = (q[0] <= q[1]).view(-1)
+        d_action = x.new_empty(x.shape[1], act_dim)
+        for i, smaller in enumerate((q1_smaller, ~q1_smaller)):
+            rows = smaller.nonzero().view(-1)
+            d_h2 = relu_backward(scale * w3[i].t(), h2[i].index_select(0, rows))
+            d_h1 = relu_backward(d_h2 @ w2[i].t(), h1[i].index_select(0, rows))
+            d_action.index_copy_(0, rows, d_h1 @ w1[i, -act_dim:].t())
+        return d_action
+
+
+def linear_relu(x: torch.Tensor, layer: nn.Linear) -> torch.Tensor:
+    """relu(layer(x)) with the bias added in place (F.linear would first copy it
+    across the whole batch)."""
+    return (x @ layer.weight.t()).add_(layer.bias).relu_()
 
 
 def relu_backward(d_out: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
     """The gradient through out = relu(z): it passes where out > 0."""
     return torch.ops.aten.threshold_backward(d_out, out, 0.0)
+
+
+class LeanAdam(torch.optim.Adam):
+    """torch.optim.Adam(fused=True), stepped without its per-call bookkeeping.
+
+    Adam.step regroups its tensors by device and dtype and re-checks its options on
+    every call, which at these sizes costs about as much as the fused kernel itself
+    (benchmarks/bench_train.py times the update). Once the first step has made the
+    state, this calls that same kernel directly: the arithmetic, to the bit, is
+    Adam's."""
+
+    def __init__(self, params, lr: float, fused: bool):
+        super().__init__(params, lr=lr, fused=fused)
+
+    @torch.no_grad()
+    def step(self) -> None:
+        groups = [
+            [p for p in group["params"] if p.grad is not None]
+            for group in self.param_groups
+        ]
+        if not self.defaults["fused"] or any(
+            p not in self.state for params in groups for p in params
+        ):
+            super().step()  # unfused (mps), or the first step: Adam makes the state
+            return
+        for group, params in zip(self.param_groups, groups):
+            states = [self.state[p] for p in params]
+            steps = [s["step"] for s in states]
+            torch._foreach_add_(steps, 1)
+            beta1, beta2 = group["betas"]
+            torch._fused_adam_(
+                params,
+                [p.grad for p in params],
+                [s["exp_avg"] for s in states],
+                [s["exp_avg_sq"] for s in states],
+                [],
+                steps,
+                amsgrad=False,
+                lr=group["lr"],
+                beta1=beta1,
+                beta2=beta2,
+                weight_decay=group["weight_decay"],
+                eps=group["eps"],
+                maximize=False,
+            )
 
 
 @dataclass
@@ -353,8 +418,8 @@ class Learner:
     critic: TwinQ
     critic_target: TwinQ
     log_alpha: torch.Tensor
-    critic_opt: torch.optim.Adam
-    actor_opt: torch.optim.Adam
+    critic_opt: LeanAdam
+    actor_opt: LeanAdam
     """Steps the actor and, with --autotune, log_alpha, in one step."""
     target_entropy: float
     autotune: bool
@@ -369,16 +434,14 @@ def build_learner(cfg: Config, obs_mask: torch.Tensor, device: torch.device) -> 
         math.log(cfg.alpha), device=device, requires_grad=cfg.autotune
     )
     adam = {"lr": cfg.lr, "fused": device.type in ("cpu", "cuda")}
-    actor_params = [{"params": actor.parameters()}]
-    if cfg.autotune:
-        actor_params.append({"params": [log_alpha]})
+    actor_params = list(actor.parameters()) + ([log_alpha] if cfg.autotune else [])
     return Learner(
         actor=actor,
         critic=critic,
         critic_target=critic_target,
         log_alpha=log_alpha,
-        critic_opt=torch.optim.Adam(critic.parameters(), **adam),
-        actor_opt=torch.optim.Adam(actor_params, **adam),
+        critic_opt=LeanAdam(critic.parameters(), **adam),
+        actor_opt=LeanAdam(actor_params, **adam),
         target_entropy=-float(act_dim),
         autotune=cfg.autotune,
     )
@@ -431,9 +494,14 @@ def sac_update(
     obs, action, reward, next_obs, terminated = batch
     alpha, n = learner.log_alpha.exp(), obs.shape[0]
 
+    # One actor pass draws both the next action, for the critics' target, and the new
+    # action, for the actor's loss: the actor does not change before its own step.
+    actions, log_probs, actor_tape = actor.sample_taped(torch.cat([next_obs, obs]))
+    next_action, new_action = actions.split(n)
+    next_log_prob, log_prob = log_probs.split(n)
+
     # Critics regress onto r + gamma * (1 - terminated) * (min target Q - alpha log pi)
     # at the next state, with the next action drawn from the current policy.
-    next_action, next_log_prob = actor.sample(next_obs)
     next_q = learner.critic_target(next_obs, next_action).min(dim=0).values
     target = reward + gamma * (1.0 - terminated) * (next_q - alpha * next_log_prob)
     # The mean squared error of Q1 plus that of Q2: dL/dQ = 2 (Q - target) / n.
@@ -444,14 +512,11 @@ def sac_update(
     learner.critic_opt.step()
 
     # The actor maximises min Q - alpha log pi through the freshly updated critics:
-    # L = mean(alpha log pi - min(Q1, Q2)), so dL/dQ is -1/n at the smaller Q of each
-    # sample (Q1 on a tie) and dL/d log pi is alpha/n.
-    new_action, log_prob, actor_tape = actor.sample_taped(obs)
+    # L = mean(alpha log pi - min(Q1, Q2)), so dL/d min Q is -1/n and dL/d log pi is
+    # alpha/n, on the second half of the actor's pass (its rows at obs).
     q_new, tape = critic.taped(obs, new_action)
-    q1_is_min = (q_new[0] <= q_new[1]).to(q_new.dtype)
-    d_q = torch.stack([q1_is_min, 1.0 - q1_is_min]) * (-1.0 / n)
-    d_action = critic.action_gradient(tape, d_q, new_action.shape[-1])
-    actor.backward(actor_tape, d_action, alpha / n)
+    d_action = critic.action_gradient_of_min(tape, q_new, -1.0 / n, actor.act_dim)
+    actor.backward([t[n:] for t in actor_tape], d_action, alpha / n)
     if learner.autotune:  # L_alpha = -mean(alpha (log pi + target entropy)): raise
         # alpha when the entropy is below its target, lower it when above
         entropy_gap = log_prob + learner.target_entropy
