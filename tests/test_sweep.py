@@ -308,6 +308,28 @@ def test_ctrl_c_stops_every_run_with_a_checkpoint_and_resume_finishes(tiny):
     shutil.rmtree(root)
 
 
+def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
+    """A run record names, by sha256, the walk.py and env files that made it. --resume
+    reuses a finished run when they are today's files, and trains it again, saying which
+    file changed, when they are not: other code's results are not passed off as this
+    code's."""
+    runs = sweep.grid_runs("t", [0, 1], root=str(tmp_path))
+    walk = sweep.load_walk()
+    configs, code = sweep.check_flags(runs, walk), walk.file_hashes()
+    for run, made_with in zip(runs, (code, {**code, sweep.WALK: "0" * 64})):
+        run.out_dir.mkdir(parents=True)
+        record = {"args": configs[run.name], "sha256": made_with}
+        (run.out_dir / "run.json").write_text(json.dumps(record), encoding="utf-8")
+    prepared = sweep.prepare(runs, resume=True)
+    assert list(prepared.reused) == [runs[0].name]
+    assert prepared.todo == [(runs[1], False)]
+    assert prepared.stale == {runs[1].name: [sweep.WALK]}
+    assert (
+        f"  {runs[1].name}: finished, but by another walk.py or env ({sweep.WALK} "
+        "changed); training it again"
+    ) in prepared.plan_text()
+
+
 @pytest.fixture(scope="module")
 def ray_address():
     """A local Ray instance (2 CPUs) for the sweep to connect to, as to a cluster."""

@@ -43,7 +43,8 @@ runs); a command-line sweep without --name is named by its --set pairs, e.g.
 Ctrl-C (or SIGTERM) forwards SIGINT to every running walk.py, which writes its
 checkpoint and exits; no new run starts, and the sweep prints how to go on: the same
 command plus `--resume`, which passes `--resume` to each run that has a checkpoint,
-reuses each finished one (a run.json with the same flags) and starts the rest afresh.
+reuses each finished one (a run.json with the same flags, made by today's walk.py and
+env) and starts the rest afresh.
 A second Ctrl-C kills.
 
 `--ray-address auto|host:port` sends the same commands to an existing Ray cluster
@@ -325,13 +326,18 @@ def plan(
     return jobs, threads or max(1, cores // jobs)
 
 
-def check_flags(runs: list[Run]) -> dict[str, dict]:
-    """Parse every run's flags with walk.py's own parser before anything starts, so a
-    typo fails in a second, not after the first run. Returns each run's config."""
+def load_walk():
+    """walk.py as a module: its flag parser, and the hashes its run records carry."""
     spec = importlib.util.spec_from_file_location("walk", REPO / WALK)
     walk = importlib.util.module_from_spec(spec)
     sys.modules["walk"] = walk  # dataclasses resolve string annotations through it
     spec.loader.exec_module(walk)
+    return walk
+
+
+def check_flags(runs: list[Run], walk) -> dict[str, dict]:
+    """Parse every run's flags with walk.py's own parser before anything starts, so a
+    typo fails in a second, not after the first run. Returns each run's config."""
     configs = {}
     for run in runs:
         err = io.StringIO()
@@ -361,6 +367,16 @@ def finished_with_same_flags(run: Run, config: dict) -> bool:
             f"{', '.join(sorted(differ))}); remove it or choose another name"
         )
     return True
+
+
+def changed_code(run: Run, code: dict[str, str]) -> list[str]:
+    """The files of walk.py and its env whose sha256 differs from what the finished
+    run's record says it was made with: results of other code are not reused."""
+    record = json.loads((run.out_dir / "run.json").read_text(encoding="utf-8"))
+    made_with = record.get("sha256", {})
+    return sorted(
+        f for f in code.keys() | made_with.keys() if made_with.get(f) != code.get(f)
+    )
 
 
 class Echo:
@@ -669,6 +685,8 @@ class Prepared:
     threads: int
     where: str
     ray: object = None
+    stale: dict[str, list[str]] = field(default_factory=dict)
+    """Finished runs trained again: their record names other code (these files)."""
 
     def plan_text(self) -> str:
         n = len(self.todo) + len(self.reused)
@@ -680,6 +698,11 @@ class Prepared:
         return "\n".join(
             [
                 head,
+                *(
+                    f"  {name}: finished, but by another walk.py or env "
+                    f"({', '.join(files)} changed); training it again"
+                    for name, files in self.stale.items()
+                ),
                 *(
                     "  python " + " ".join(run.argv(self.threads, resume))
                     for run, resume in self.todo
@@ -699,17 +722,21 @@ def prepare(
     names = [r.name for r in runs]
     if len(set(names)) != len(names) or len({r.out_dir for r in runs}) != len(runs):
         raise SpecError("two runs share a name or an out dir")
-    configs = check_flags(runs)
-    todo, reused = [], {}
+    walk = load_walk()
+    configs, code = check_flags(runs, walk), walk.file_hashes()
+    todo, reused, stale = [], {}, {}
     for run in runs:
         if resume and finished_with_same_flags(run, configs[run.name]):
-            reused[run.name] = Result(run, (), 0, 0.0, reused=True)
-        else:
-            todo.append((run, resume and (run.out_dir / "checkpoint.pt").exists()))
+            changed = changed_code(run, code)
+            if not changed:
+                reused[run.name] = Result(run, (), 0, 0.0, reused=True)
+                continue
+            stale[run.name] = changed
+        todo.append((run, resume and (run.out_dir / "checkpoint.pt").exists()))
     if ray_address is None:
         cores = cpu_cores()
         jobs, threads = plan(len(todo), cores, jobs, threads)
-        return Prepared(todo, reused, jobs, threads, f"{cores} cores here")
+        return Prepared(todo, reused, jobs, threads, f"{cores} cores here", stale=stale)
     ray, cores, largest = ray_connect(ray_address)
     jobs, threads = plan(len(todo), cores, jobs, threads)
     threads = min(threads, max(largest, 1))  # a task no node can hold would never start
@@ -720,6 +747,7 @@ def prepare(
         threads,
         f"Ray at {ray_address}: {cores} CPUs, largest node {largest}",
         ray,
+        stale,
     )
 
 
