@@ -45,8 +45,8 @@ def walk():
 
 class LinearTwinQ(nn.Module):
     """Twin critics with known outputs: Q_i(obs, a) = a . W_i + C_i[row], [2, B, 1],
-    behind TwinQ's interface (`weights`, a taped forward and the two backwards), each
-    backward written from that formula."""
+    behind TwinQ's interface (`weights` and `tensors()`, a taped forward and the two
+    backwards), each backward written from that formula."""
 
     def __init__(self, w: np.ndarray, c: np.ndarray):
         super().__init__()
@@ -56,6 +56,9 @@ class LinearTwinQ(nn.Module):
                 nn.Parameter(torch.tensor(c, dtype=torch.float64)),
             ]
         )
+
+    def tensors(self):
+        return list(self.weights)
 
     def forward(self, obs, action):
         return self.taped(obs, action)[0]
@@ -309,22 +312,25 @@ def test_the_actors_written_out_backward_is_autograds(walk):
     assert torch.all(clamped == 0.0) and torch.all(want[-1][ACT_DIM + 2 :] != 0.0)
 
 
-def test_the_twin_critics_written_out_backwards_are_autograds(walk):
+@pytest.mark.parametrize("q1_smaller_share", [0.5, 0.2, 0.85, 1.0])
+def test_the_twin_critics_written_out_backwards_are_autograds(walk, q1_smaller_share):
     """TwinQ.backward (the critics' weights, for any dL/dQ) and
     TwinQ.action_gradient_of_min (the action, through min(Q1, Q2)) against autograd,
-    in float64."""
+    in float64, with Q1 the smaller on half the rows, on fewer, on more, on all."""
     torch.manual_seed(0)
     critic = walk.TwinQ(OBS_DIM, ACT_DIM, 16).double()
     obs = torch.randn(64, OBS_DIM, dtype=torch.float64)
     action = torch.rand(64, ACT_DIM, dtype=torch.float64).mul(2).sub(1)
     d_q = torch.randn(2, 64, 1, dtype=torch.float64)
-    with torch.no_grad():  # shift Q2 so that each Q is the smaller on about half
+    with torch.no_grad():  # shift Q2 so that Q1 is the smaller on the share asked
         q = critic(obs, action)
-        critic.weights[-1][1] += (q[0] - q[1]).median()
+        gap = (q[0] - q[1]).quantile(q1_smaller_share) + 1e-9 * q1_smaller_share
+        critic.weights[-1][1] += gap
     want = autograd_grads(critic, (d_q * critic(obs, action)).sum())
     action.requires_grad_(True)
     q = critic(obs, action)
-    assert 0 < int((q[0] <= q[1]).sum()) < 64, "rows where each Q is the smaller"
+    q1_rows = int((q[0] <= q[1]).sum())
+    assert q1_rows == round(64 * q1_smaller_share), "rows where Q1 is the smaller"
     (-0.3 * q.min(dim=0).values).sum().backward()
     with torch.no_grad():
         q, tape = critic.taped(obs, action.detach())

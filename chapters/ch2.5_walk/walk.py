@@ -257,31 +257,37 @@ class Actor(nn.Module):
         h2 = linear_relu(h1, self.trunk[2])
         mean, raw_log_std = F.linear(h2, self.head.weight, self.head.bias).chunk(2, -1)
         log_std = raw_log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)
-        std, eps = log_std.exp(), torch.randn_like(mean)
-        action = torch.tanh(mean + std * eps)
+        in_range = log_std == raw_log_std  # where the clamp lets the gradient through
+        eps = torch.randn_like(mean)
+        noise = log_std.exp() * eps  # std * eps
+        action = torch.tanh(mean + noise)
         slope = 1.0 - action.square()  # tanh'(u)
-        log_prob = (
-            -0.5 * eps.square() - log_std - HALF_LOG_2PI - torch.log(slope + 1e-6)
-        )
-        tape = (x, h1, h2, raw_log_std, std, eps, action, slope)
+        slope_eps = slope + 1e-6
+        # log N(u; mean, std) = -eps^2 / 2 - log_std - log(2 pi) / 2, less log tanh'(u)
+        gaussian = torch.addcmul(-HALF_LOG_2PI - log_std, eps, eps, value=-0.5)
+        log_prob = gaussian - slope_eps.log()
+        tape = (x, h1, h2, in_range, noise, action, slope, slope_eps)
         return action, log_prob.sum(dim=-1, keepdim=True), tape
 
     def backward(self, tape, d_action: torch.Tensor, d_log_prob) -> None:
         """Set each parameter's .grad for a loss whose gradient is `d_action` [batch,
         act] through the action and `d_log_prob` (the same for every sample) through
         log pi. The chain rule, written out: the reverse of sample_taped."""
-        x, h1, h2, raw_log_std, std, eps, action, slope = tape
+        x, h1, h2, in_range, noise, action, slope, slope_eps = tape
         # d log pi / d a = 2a / (1 - a^2 + 1e-6); a = tanh(u), u = mean + std * eps
-        d_u = (d_action + d_log_prob * 2.0 * action / (slope + 1e-6)) * slope
-        in_range = (raw_log_std >= LOG_STD_MIN) & (raw_log_std <= LOG_STD_MAX)
-        d_log_std = (d_u * std * eps - d_log_prob) * in_range  # log pi has -log_std
+        d_u = torch.addcdiv(d_action, action * (2.0 * d_log_prob), slope_eps)
+        d_u.mul_(slope)
+        # d u / d log_std = std * eps, and log pi has -log_std
+        d_log_std = (d_u * noise - d_log_prob).mul_(in_range)
         d_out = torch.cat([d_u, d_log_std], dim=-1)
         head, middle, first = self.head, self.trunk[2], self.trunk[0]
         head.weight.grad, head.bias.grad = d_out.t() @ h2, d_out.sum(dim=0)
         d_h2 = relu_backward(d_out @ head.weight, h2)
         middle.weight.grad, middle.bias.grad = d_h2.t() @ h1, d_h2.sum(dim=0)
         d_h1 = relu_backward(d_h2 @ middle.weight, h1)
-        first.weight.grad, first.bias.grad = d_h1.t() @ x, d_h1.sum(dim=0)
+        # x^T d_h1 is a wide product, faster than the narrow d_h1^T x; .t() lays it out
+        first.weight.grad = (x.t() @ d_h1).t().contiguous()
+        first.bias.grad = d_h1.sum(dim=0)
 
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         """The deterministic policy used for evaluation and export: tanh of the mean."""
@@ -303,35 +309,43 @@ class TwinQ(nn.Module):
                     nn.Parameter(torch.empty(shape).uniform_(-bound, bound))
                 )
 
+    def tensors(self) -> list[torch.Tensor]:
+        """w1, b1, w2, b2, w3, b3, read from the ParameterList's own dict: iterating
+        the list calls Module.__getattr__ per entry, as slow as a small kernel."""
+        return list(self.weights._parameters.values())
+
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """Q1 and Q2 of each (obs, action), shape [2, batch, 1]."""
         return self.taped(obs, action)[0]
 
     def taped(self, obs: torch.Tensor, action: torch.Tensor):
         """forward(), keeping the intermediate values its backward reads."""
-        w1, b1, w2, b2, w3, b3 = self.weights
+        w1, b1, w2, b2, w3, b3 = self.tensors()
         x = torch.cat([obs, action], dim=-1).expand(2, -1, -1)
         # bias added in place: baddbmm would first copy it across the whole batch
         h1 = torch.bmm(x, w1).add_(b1).relu_()
         h2 = torch.bmm(h1, w2).add_(b2).relu_()
         return torch.bmm(h2, w3).add_(b3), (x, h1, h2)
 
-    def backward_to_h1(self, tape, d_q: torch.Tensor):
-        """From dL/dQ [2, batch, 1] down to the first hidden layer's pre-activation."""
-        x, h1, h2 = tape
-        w1, b1, w2, b2, w3, b3 = self.weights
-        # the outer product d_q w3^T, masked: the mask first, the scale in place
-        d_h2 = relu_backward(w3.transpose(1, 2), h2).mul_(d_q)
-        return relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), h1), d_h2
-
     def backward(self, tape, d_q: torch.Tensor) -> None:
         """Set each weight's .grad for a loss whose gradient is `d_q` [2, batch, 1]."""
         x, h1, h2 = tape
-        d_h1, d_h2 = self.backward_to_h1(tape, d_q)
+        w1, b1, w2, b2, w3, b3 = self.tensors()
+        # the outer product d_q w3^T, masked: the mask first, the scale in place
+        d_h2 = relu_backward(w3.transpose(1, 2), h2).mul_(d_q)
+        d_h1 = relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), h1)
         grads = []
-        for inputs, d_y in ((x, d_h1), (h1, d_h2), (h2, d_q)):
-            grads += [torch.bmm(inputs.transpose(1, 2), d_y), d_y.sum(1, keepdim=True)]
-        for w, g in zip(self.weights, grads):
+        # a bias's gradient sums d_y over the batch: ones^T d_y, a matmul that runs on
+        # every thread, where sum() would run on one
+        ones = d_q.new_ones(2, 1, d_q.shape[1])
+        for inputs, d_y in ((x, d_h1), (h1, d_h2)):
+            grads += [torch.bmm(inputs.transpose(1, 2), d_y), torch.bmm(ones, d_y)]
+        # one output: d_q^T h2 is a row times a matrix, laid out in memory as h2^T d_q
+        grads += [
+            torch.bmm(d_q.transpose(1, 2), h2).view_as(w3),
+            d_q.sum(1, keepdim=True),
+        ]
+        for w, g in zip(self.tensors(), grads):
             w.grad = g
 
     def action_gradient_of_min(
@@ -339,18 +353,30 @@ class TwinQ(nn.Module):
     ) -> torch.Tensor:
         """d/d action [batch, act] of scale * min(Q1, Q2) per sample. Each sample's
         gradient flows through its smaller Q alone (Q1 on a tie), so each critic
-        backpropagates only its own rows: half the work of running both on all of
-        them. The critics' weights get no gradient."""
+        backpropagates only its own rows: about half the work of running both on all
+        of them. The critics' weights get no gradient.
+
+        With the rows sorted so that Q1's come first, Q1 takes the first m rows and
+        Q2 the last m, m the larger of the two counts: one batched matmul serves both
+        critics, and the few rows between the counts are computed by both and kept
+        from their own critic."""
         x, h1, h2 = tape
-        w1, b1, w2, b2, w3, b3 = self.weights
+        w1, b1, w2, b2, w3, b3 = self.tensors()
+        n = x.shape[1]
         q1_smaller = (q[0] <= q[1]).view(-1)
-        d_action = x.new_empty(x.shape[1], act_dim)
-        for i, smaller in enumerate((q1_smaller, ~q1_smaller)):
-            rows = smaller.nonzero().view(-1)
-            d_h2 = relu_backward(scale * w3[i].t(), h2[i].index_select(0, rows))
-            d_h1 = relu_backward(d_h2 @ w2[i].t(), h1[i].index_select(0, rows))
-            d_action.index_copy_(0, rows, d_h1 @ w1[i, -act_dim:].t())
-        return d_action
+        order = torch.argsort(q1_smaller.logical_not(), stable=True)
+        k = int(q1_smaller.sum())
+        m = max(k, n - k)
+        rows = torch.cat([order[:m], order[n - m :] + n])  # in [Q1's rows; Q2's rows]
+
+        def own_rows(t: torch.Tensor) -> torch.Tensor:
+            return t.view(2 * n, -1).index_select(0, rows).view(2, m, -1)
+
+        d_h2 = relu_backward((scale * w3).transpose(1, 2), own_rows(h2))
+        d_h1 = relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), own_rows(h1))
+        d_x = torch.bmm(d_h1, w1[:, -act_dim:].transpose(1, 2))  # [2, m, act]
+        kept = torch.cat([d_x[0, :k], d_x[1, m - (n - k) :]])  # order's rows, in order
+        return torch.empty_like(kept).index_copy_(0, order, kept)
 
 
 def linear_relu(x: torch.Tensor, layer: nn.Linear) -> torch.Tensor:
@@ -371,7 +397,8 @@ class LeanAdam(torch.optim.Adam):
     every call, which at these sizes costs about as much as the fused kernel itself
     (benchmarks/bench_train.py times the update). Once the first step has made the
     state, this calls that same kernel directly: the arithmetic, to the bit, is
-    Adam's."""
+    Adam's. The parameters of a group always step together, so they share one step
+    counter, and counting a step is one add."""
 
     def __init__(self, params, lr: float, fused: bool):
         super().__init__(params, lr=lr, fused=fused)
@@ -382,23 +409,21 @@ class LeanAdam(torch.optim.Adam):
             [p for p in group["params"] if p.grad is not None]
             for group in self.param_groups
         ]
-        if not self.defaults["fused"] or any(
-            p not in self.state for params in groups for p in params
-        ):
-            super().step()  # unfused (mps), or the first step: Adam makes the state
+        states = [[self.state.get(p) for p in params] for params in groups]
+        if not self.defaults["fused"] or not all(map(self.share_step, states)):
+            super().step()  # unfused (mps), the first step, or counts that differ
             return
-        for group, params in zip(self.param_groups, groups):
-            states = [self.state[p] for p in params]
-            steps = [s["step"] for s in states]
-            torch._foreach_add_(steps, 1)
+        for group, params, group_states in zip(self.param_groups, groups, states):
+            step = group_states[0]["step"]
+            step.add_(1)
             beta1, beta2 = group["betas"]
             torch._fused_adam_(
                 params,
                 [p.grad for p in params],
-                [s["exp_avg"] for s in states],
-                [s["exp_avg_sq"] for s in states],
+                [s["exp_avg"] for s in group_states],
+                [s["exp_avg_sq"] for s in group_states],
                 [],
-                steps,
+                [step] * len(params),
                 amsgrad=False,
                 lr=group["lr"],
                 beta1=beta1,
@@ -407,6 +432,26 @@ class LeanAdam(torch.optim.Adam):
                 eps=group["eps"],
                 maximize=False,
             )
+
+    @staticmethod
+    def share_step(states: list) -> bool:
+        """Point a group's states at one step counter where their counts agree (after
+        Adam's first step, or a checkpoint's load, each has its own); False where a
+        state is missing or the counts differ."""
+        if not states or any(s is None or "step" not in s for s in states):
+            return False
+        step = states[0]["step"]
+        if any(
+            s["step"] is not step and not torch.equal(s["step"], step) for s in states
+        ):
+            return False
+        for s in states:
+            s["step"] = step
+        return True
+
+    # Optimizer.__init__ wraps step() in a profiler record and a walk over step hooks
+    # (about 20 us a call here); nothing registers hooks on this optimizer.
+    step.hooked = True
 
 
 @dataclass
@@ -502,12 +547,13 @@ def sac_update(
 
     # Critics regress onto r + gamma * (1 - terminated) * (min target Q - alpha log pi)
     # at the next state, with the next action drawn from the current policy.
-    next_q = learner.critic_target(next_obs, next_action).min(dim=0).values
-    target = reward + gamma * (1.0 - terminated) * (next_q - alpha * next_log_prob)
+    next_q = learner.critic_target(next_obs, next_action).amin(dim=0)
+    next_value = next_q - alpha * next_log_prob
+    target = torch.addcmul(reward, 1.0 - terminated, next_value, value=gamma)
     # The mean squared error of Q1 plus that of Q2: dL/dQ = 2 (Q - target) / n.
     q, tape = critic.taped(obs, action)
     error = q - target
-    q_loss = error.square().mean(dim=(1, 2)).sum()
+    q_loss = error.flatten().dot(error.flatten()) / n  # sum of squares / n: both MSEs
     critic.backward(tape, error * (2.0 / n))
     learner.critic_opt.step()
 
@@ -524,7 +570,7 @@ def sac_update(
     learner.actor_opt.step()
 
     # Targets trail the critics: theta_targ <- theta_targ + tau * (theta - theta_targ).
-    torch._foreach_lerp_(list(learner.critic_target.weights), list(critic.weights), tau)
+    torch._foreach_lerp_(learner.critic_target.tensors(), critic.tensors(), tau)
     return q_loss
 
 
