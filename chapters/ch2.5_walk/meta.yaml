@@ -8,6 +8,9 @@ claims:
 - id: hero-is-the-first-start
   text: the hero episode is the first held-out start, a rule fixed before training
   expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
+- id: hero-is-neither-best-nor-worst
+  text: by distance the hero episode is neither the best held-out start nor the worst
+  expr: 1 < run.hero.rank_by_distance < run.hero.of
 - id: walks-by-20k
   text: the reference run's mean held-out distance clears half a metre by 20,000 env steps
   expr: reference_run.gait_emergence_step <= 20000
@@ -52,11 +55,14 @@ claims:
   expr: >-
     all(s.episode_return > max(t.episode_return for t in run.baselines.trot.per_start)
     for s in run.final.per_start if not s.terminated)
-- id: every-seed-earns-more-and-falls-somewhere
-  text: every seed's final policy out-earns the trot on average, and none finishes every start
+- id: seeds-disagree-on-the-mean-not-on-falls
+  text: >-
+    seed 1's final policy earns less than the trot on average and seed 2's more, and no
+    seed finishes every start
   expr: >-
-    all(s.final.episode_return.mean > run.baselines.trot.episode_return.mean
-    and s.final.stays_up < s.final.episodes for s in seeds)
+    seeds[1].final.episode_return.mean < run.baselines.trot.episode_return.mean
+    and seeds[2].final.episode_return.mean > run.baselines.trot.episode_return.mean
+    and all(s.final.stays_up < s.final.episodes for s in seeds)
     and seeds[1].final.episodes == seeds[2].final.episodes
 - id: robustness-grid-layout
   text: the robustness grid's rows and columns are the ones the prose names

@@ -135,13 +135,11 @@ def test_browser_onnx_matches_python_onnxruntime(new_page, url_of, artifacts):
     a = artifacts[CHAPTER]
     env, rollout = QuadrupedEnv(), a["rollout"]
     rng = np.random.default_rng(0)
-    recorded = [
-        python_obs(env, q, v)
-        for q, v in zip(rollout["qpos"][::2], rollout["qvel"][::2])
-    ]
-    wild = rng.normal(0.0, 1.5, size=(100, 23))
+    recorded = [python_obs(env, q, v) for q, v in zip(rollout["qpos"], rollout["qvel"])]
+    # off-distribution rows too, at least 100, and 300 rows in all however short the
+    # hero episode (it ends where the robot falls)
+    wild = rng.normal(0.0, 1.5, size=(max(100, 300 - len(recorded)), 23))
     obs = np.vstack([recorded, wild]).astype(np.float32)
-    assert len(obs) >= 300
     policy = fixtures.onnx_policy(a["dir"] / "walk_actor.onnx")
     expected = np.array([policy(o, 0) for o in obs])
 
