@@ -324,7 +324,8 @@ def test_the_twin_critics_written_out_backwards_are_autograds(walk, q1_smaller_s
     d_q = torch.randn(2, 64, 1, dtype=torch.float64)
     with torch.no_grad():  # shift Q2 so that Q1 is the smaller on the share asked
         q = critic(obs, action)
-        gap = (q[0] - q[1]).quantile(q1_smaller_share) + 1e-9 * q1_smaller_share
+        # a hair past the quantile, so that its own row counts as Q1's after rounding
+        gap = (q[0] - q[1]).quantile(q1_smaller_share) + 1e-9
         critic.weights[-1][1] += gap
     want = autograd_grads(critic, (d_q * critic(obs, action)).sum())
     action.requires_grad_(True)
