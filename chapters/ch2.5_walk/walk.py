@@ -281,13 +281,14 @@ class Actor(nn.Module):
         d_log_std = (d_u * noise - d_log_prob).mul_(in_range)
         d_out = torch.cat([d_u, d_log_std], dim=-1)
         head, middle, first = self.head, self.trunk[2], self.trunk[0]
-        head.weight.grad, head.bias.grad = d_out.t() @ h2, d_out.sum(dim=0)
+        ones = d_out.new_ones(d_out.shape[0])  # bias gradients as ones^T d_y, as TwinQ's
+        head.weight.grad, head.bias.grad = d_out.t() @ h2, ones @ d_out
         d_h2 = relu_backward(d_out @ head.weight, h2)
-        middle.weight.grad, middle.bias.grad = d_h2.t() @ h1, d_h2.sum(dim=0)
+        middle.weight.grad, middle.bias.grad = d_h2.t() @ h1, ones @ d_h2
         d_h1 = relu_backward(d_h2 @ middle.weight, h1)
         # x^T d_h1 is a wide product, faster than the narrow d_h1^T x; .t() lays it out
         first.weight.grad = (x.t() @ d_h1).t().contiguous()
-        first.bias.grad = d_h1.sum(dim=0)
+        first.bias.grad = ones @ d_h1
 
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         """The deterministic policy used for evaluation and export: tanh of the mean."""
@@ -296,22 +297,27 @@ class Actor(nn.Module):
 
 class TwinQ(nn.Module):
     """Two Q-networks as one: weights stacked on a leading axis of 2, one batched matmul
-    per layer."""
+    per layer. The first layer's bias is the last row of its weight, the weight of an
+    input that is always 1: its matmul adds the bias, and its weight gradient sums the
+    bias's, so neither costs a pass of its own over the [2, batch, hidden] activations."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int):
         super().__init__()
         sizes = [obs_dim + act_dim, hidden, hidden, 1]
         self.weights = nn.ParameterList()
-        for fan_in, fan_out in zip(sizes, sizes[1:]):
+        for layer, (fan_in, fan_out) in enumerate(zip(sizes, sizes[1:])):
             bound = 1.0 / math.sqrt(fan_in)  # nn.Linear's default initialisation
-            for shape in ((2, fan_in, fan_out), (2, 1, fan_out)):
-                self.weights.append(
-                    nn.Parameter(torch.empty(shape).uniform_(-bound, bound))
-                )
+            w, b = (
+                torch.empty(shape).uniform_(-bound, bound)
+                for shape in ((2, fan_in, fan_out), (2, 1, fan_out))
+            )
+            tensors = [torch.cat([w, b], 1)] if layer == 0 else [w, b]
+            self.weights.extend(nn.Parameter(t) for t in tensors)
 
     def tensors(self) -> list[torch.Tensor]:
-        """w1, b1, w2, b2, w3, b3, read from the ParameterList's own dict: iterating
-        the list calls Module.__getattr__ per entry, as slow as a small kernel."""
+        """w1 (its last row the bias b1), w2, b2, w3, b3, read from the ParameterList's
+        own dict: iterating the list calls Module.__getattr__ per entry, as slow as a
+        small kernel."""
         return list(self.weights._parameters.values())
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -320,30 +326,31 @@ class TwinQ(nn.Module):
 
     def taped(self, obs: torch.Tensor, action: torch.Tensor):
         """forward(), keeping the intermediate values its backward reads."""
-        w1, b1, w2, b2, w3, b3 = self.tensors()
-        x = torch.cat([obs, action], dim=-1).expand(2, -1, -1)
+        w1, w2, b2, w3, b3 = self.tensors()
+        constant = obs.new_ones(obs.shape[0], 1)  # the input that w1's bias row weighs
+        x = torch.cat([obs, action, constant], dim=-1).expand(2, -1, -1)
+        h1 = torch.bmm(x, w1).relu_()
         # bias added in place: baddbmm would first copy it across the whole batch
-        h1 = torch.bmm(x, w1).add_(b1).relu_()
         h2 = torch.bmm(h1, w2).add_(b2).relu_()
         return torch.bmm(h2, w3).add_(b3), (x, h1, h2)
 
     def backward(self, tape, d_q: torch.Tensor) -> None:
         """Set each weight's .grad for a loss whose gradient is `d_q` [2, batch, 1]."""
         x, h1, h2 = tape
-        w1, b1, w2, b2, w3, b3 = self.tensors()
+        w1, w2, b2, w3, b3 = self.tensors()
         # the outer product d_q w3^T, masked: the mask first, the scale in place
         d_h2 = relu_backward(w3.transpose(1, 2), h2).mul_(d_q)
         d_h1 = relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), h1)
-        grads = []
         # a bias's gradient sums d_y over the batch: ones^T d_y, a matmul that runs on
         # every thread, where sum() would run on one
         ones = d_q.new_ones(2, 1, d_q.shape[1])
-        for inputs, d_y in ((x, d_h1), (h1, d_h2)):
-            grads += [torch.bmm(inputs.transpose(1, 2), d_y), torch.bmm(ones, d_y)]
-        # one output: d_q^T h2 is a row times a matrix, laid out in memory as h2^T d_q
-        grads += [
+        grads = [
+            torch.bmm(x.transpose(1, 2), d_h1),  # b1's row included
+            torch.bmm(h1.transpose(1, 2), d_h2),
+            torch.bmm(ones, d_h2),
+            # one output: d_q^T h2 is a row times a matrix, laid out as h2^T d_q
             torch.bmm(d_q.transpose(1, 2), h2).view_as(w3),
-            d_q.sum(1, keepdim=True),
+            torch.bmm(ones, d_q),
         ]
         for w, g in zip(self.tensors(), grads):
             w.grad = g
@@ -361,11 +368,12 @@ class TwinQ(nn.Module):
         critics, and the few rows between the counts are computed by both and kept
         from their own critic."""
         x, h1, h2 = tape
-        w1, b1, w2, b2, w3, b3 = self.tensors()
+        w1, w2, b2, w3, b3 = self.tensors()
         n = x.shape[1]
         q1_smaller = (q[0] <= q[1]).view(-1)
-        order = torch.argsort(q1_smaller.logical_not(), stable=True)
-        k = int(q1_smaller.sum())
+        q1_rows = q1_smaller.nonzero().view(-1)
+        order = torch.cat([q1_rows, q1_smaller.logical_not().nonzero().view(-1)])
+        k = len(q1_rows)
         m = max(k, n - k)
         rows = torch.cat([order[:m], order[n - m :] + n])  # in [Q1's rows; Q2's rows]
 
@@ -374,7 +382,8 @@ class TwinQ(nn.Module):
 
         d_h2 = relu_backward((scale * w3).transpose(1, 2), own_rows(h2))
         d_h1 = relu_backward(torch.bmm(d_h2, w2.transpose(1, 2)), own_rows(h1))
-        d_x = torch.bmm(d_h1, w1[:, -act_dim:].transpose(1, 2))  # [2, m, act]
+        w1_action = w1[:, -1 - act_dim : -1]  # the rows that weigh the action
+        d_x = torch.bmm(d_h1, w1_action.transpose(1, 2))  # [2, m, act]
         kept = torch.cat([d_x[0, :k], d_x[1, m - (n - k) :]])  # order's rows, in order
         return torch.empty_like(kept).index_copy_(0, order, kept)
 
@@ -390,30 +399,39 @@ def relu_backward(d_out: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
     return torch.ops.aten.threshold_backward(d_out, out, 0.0)
 
 
-class LeanAdam(torch.optim.Adam):
+class LeanAdam:
     """torch.optim.Adam(fused=True), stepped without its per-call bookkeeping.
 
-    Adam.step regroups its tensors by device and dtype and re-checks its options on
-    every call, which at these sizes costs about as much as the fused kernel itself
-    (benchmarks/bench_train.py times the update). Once the first step has made the
-    state, this calls that same kernel directly: the arithmetic, to the bit, is
-    Adam's. The parameters of a group always step together, so they share one step
-    counter, and counting a step is one add."""
+    Adam.step regroups its tensors by device and dtype, re-checks its options, and runs
+    inside a profiler record and a walk over step hooks on every call, which at these
+    sizes costs about as much as the fused kernel itself (benchmarks/bench_train.py
+    times the update). Once the first step has made the state, this calls that same
+    kernel directly: the arithmetic, to the bit, is Adam's. The parameters of a group
+    always step together, so they share one step counter, and counting a step is one
+    add. It holds the Adam it steps rather than being one, so that none of Optimizer's
+    wrapping reaches this step(); its state and checkpoints are that Adam's."""
 
     def __init__(self, params, lr: float, fused: bool):
-        super().__init__(params, lr=lr, fused=fused)
+        self.adam = torch.optim.Adam(params, lr=lr, fused=fused)
+
+    def state_dict(self) -> dict:
+        return self.adam.state_dict()
+
+    def load_state_dict(self, state: dict) -> None:
+        self.adam.load_state_dict(state)
 
     @torch.no_grad()
     def step(self) -> None:
+        adam = self.adam
         groups = [
             [p for p in group["params"] if p.grad is not None]
-            for group in self.param_groups
+            for group in adam.param_groups
         ]
-        states = [[self.state.get(p) for p in params] for params in groups]
-        if not self.defaults["fused"] or not all(map(self.share_step, states)):
-            super().step()  # unfused (mps), the first step, or counts that differ
+        states = [[adam.state.get(p) for p in params] for params in groups]
+        if not adam.defaults["fused"] or not all(map(self.share_step, states)):
+            adam.step()  # unfused (mps), the first step, or counts that differ
             return
-        for group, params, group_states in zip(self.param_groups, groups, states):
+        for group, params, group_states in zip(adam.param_groups, groups, states):
             step = group_states[0]["step"]
             step.add_(1)
             beta1, beta2 = group["betas"]
@@ -448,10 +466,6 @@ class LeanAdam(torch.optim.Adam):
         for s in states:
             s["step"] = step
         return True
-
-    # Optimizer.__init__ wraps step() in a profiler record and a walk over step hooks
-    # (about 20 us a call here); nothing registers hooks on this optimizer.
-    step.hooked = True
 
 
 @dataclass
