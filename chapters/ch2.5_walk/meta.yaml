@@ -55,14 +55,11 @@ claims:
   expr: >-
     all(s.episode_return > max(t.episode_return for t in run.baselines.trot.per_start)
     for s in run.final.per_start if not s.terminated)
-- id: seeds-disagree-on-the-mean-not-on-falls
-  text: >-
-    seed 1's final policy earns less than the trot on average and seed 2's more, and no
-    seed finishes every start
+- id: every-seed-earns-more-and-falls-somewhere
+  text: every seed's final policy out-earns the trot on average, and none finishes every start
   expr: >-
-    seeds[1].final.episode_return.mean < run.baselines.trot.episode_return.mean
-    and seeds[2].final.episode_return.mean > run.baselines.trot.episode_return.mean
-    and all(s.final.stays_up < s.final.episodes for s in seeds)
+    all(s.final.episode_return.mean > run.baselines.trot.episode_return.mean
+    and s.final.stays_up < s.final.episodes for s in seeds)
     and seeds[1].final.episodes == seeds[2].final.episodes
 - id: robustness-grid-layout
   text: the robustness grid's rows and columns are the ones the prose names
