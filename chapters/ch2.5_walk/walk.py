@@ -281,7 +281,8 @@ class Actor(nn.Module):
         d_log_std = (d_u * noise - d_log_prob).mul_(in_range)
         d_out = torch.cat([d_u, d_log_std], dim=-1)
         head, middle, first = self.head, self.trunk[2], self.trunk[0]
-        ones = d_out.new_ones(d_out.shape[0])  # bias gradients as ones^T d_y, as TwinQ's
+        # each bias's gradient as ones^T d_y, as in TwinQ.backward
+        ones = d_out.new_ones(d_out.shape[0])
         head.weight.grad, head.bias.grad = d_out.t() @ h2, ones @ d_out
         d_h2 = relu_backward(d_out @ head.weight, h2)
         middle.weight.grad, middle.bias.grad = d_h2.t() @ h1, ones @ d_h2
@@ -299,7 +300,8 @@ class TwinQ(nn.Module):
     """Two Q-networks as one: weights stacked on a leading axis of 2, one batched matmul
     per layer. The first layer's bias is the last row of its weight, the weight of an
     input that is always 1: its matmul adds the bias, and its weight gradient sums the
-    bias's, so neither costs a pass of its own over the [2, batch, hidden] activations."""
+    bias's, so neither costs a pass of its own over the [2, batch, hidden]
+    activations."""
 
     def __init__(self, obs_dim: int, act_dim: int, hidden: int):
         super().__init__()
