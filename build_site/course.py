@@ -350,7 +350,30 @@ def _read_meta(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict) -> Non
     ch.namespace = chapter_namespace(meta, path, ch.folder, ch.artifacts, diags)
     if ch.robustness is not None:
         ch.namespace["robustness"] = ch.robustness.data
+    _attach_seed_grids(root, ch, diags, loaded)
     _check_claims(ch, diags)
+
+
+def _attach_seed_grids(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict):
+    """Each seed run's robustness.json, where its folder has one, as
+    `seeds[i].robustness`: one seed's grid is one draw of training's luck, and a claim
+    about robustness can read them all. The reference run's grid is the chapter's
+    own."""
+    for entry in ch.namespace.get("seeds") or []:
+        folder = (ch.artifacts.folder / entry["run_record"]).parent.resolve()
+        if folder == ch.artifacts.folder.resolve():
+            grid = ch.robustness
+        else:
+            key = ("robustness", folder)  # read and checked once, as artifacts are
+            if key not in loaded:
+                loaded[key] = load_robustness(folder, diags)
+                if loaded[key] is not None:
+                    check_robustness_fresh(
+                        root, loaded[key], diags, entry["actor_sha256"]
+                    )
+            grid = loaded[key]
+        if grid is not None:
+            entry["robustness"] = grid.data
 
 
 def _check_claims(ch: Chapter, diags: Diagnostics) -> None:

@@ -10,7 +10,9 @@ the builder computes the namespace from them on every build. What a page can nam
     reference_run    run's headline numbers: total_steps, wall_clock_minutes,
                      cpu_steal_frac, gait_emergence_step, final, hero, baselines
     seeds            one entry per record in meta.yaml's `seed_runs`: seed, run_record,
-                     gait_emergence_step, walks, final (an Aggregate)
+                     gait_emergence_step, walks, final (an Aggregate), actor_sha256
+                     (as the record names it), and robustness where that run's
+                     folder has a robustness.json (build_site/course.py attaches it)
     seeds_pooled     an Aggregate over every held-out episode of every seed's final
                      policy
     training_curve   evals, evals_with_falls, evals_after_emergence,
@@ -25,6 +27,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from common.formats.actor_onnx import FILE as ACTOR
 from common.stats import aggregate
 
 from .errors import Diagnostics
@@ -152,6 +155,7 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
                 "gait_emergence_step": record["gait_emergence_step"],
                 "walks": record["final"]["forward_distance"]["mean"] > WALKS_AT,
                 "final": record["final"],
+                "actor_sha256": (record.get("artifact_sha256") or {}).get(ACTOR),
             }
         )
     return entries if len(entries) == len(paths) else None

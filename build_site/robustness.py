@@ -300,14 +300,21 @@ def stays_up(cell: dict) -> int:
 # -- staleness -------------------------------------------------------------------------
 
 
-def check_fresh(root: Path, grid: Robustness, diags: Diagnostics) -> None:
+def check_fresh(
+    root: Path, grid: Robustness, diags: Diagnostics, recorded_actor: str | None = None
+) -> None:
     """Warn (robustness-stale) when the actor it measured or an env file it ran on
-    has changed."""
+    has changed. A seed run's actor stays out of git: where the file is absent, the
+    sha256 its run record names for it (`recorded_actor`) stands in for it."""
     changed = []
     actor = grid.path.with_name(ACTOR)
-    if not actor.is_file():
+    if actor.is_file():
+        actor_sha256 = hashlib.sha256(actor.read_bytes()).hexdigest()
+    else:
+        actor_sha256 = recorded_actor
+    if actor_sha256 is None:
         changed.append(f"{diags.rel(actor)} (gone)")
-    elif hashlib.sha256(actor.read_bytes()).hexdigest() != grid.data["policy_sha256"]:
+    elif actor_sha256 != grid.data["policy_sha256"]:
         changed.append(diags.rel(actor))
     for rel, recorded in sorted(grid.data["sha256"].items()):
         p = Path(os.path.normpath(root / rel))

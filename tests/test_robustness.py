@@ -4,8 +4,11 @@ flagged stale when the actor or an env file it was measured on has changed."""
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import json
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -19,7 +22,8 @@ from test_build_support import (
 )
 
 from build_site import write
-from build_site.robustness import stays_up
+from build_site.errors import Diagnostics
+from build_site.robustness import load_robustness, stays_up
 from build_site.values import format_value
 
 GRID = f"{ARTIFACTS}/robustness.json"
@@ -176,3 +180,95 @@ def test_grid_is_stale_when_the_actor_or_an_env_file_differs(course):
     rewrite(course, lambda d: d["sha256"].update({env_file: "f" * 64}))
     [d] = [d for d in write.check(course).items if d.code == "robustness-stale"]
     assert f"changed since: {env_file}. Measure it again" in d.message
+
+
+SEED_GRID = f"{ARTIFACTS}/seeds/seed1/robustness.json"
+
+
+def add_seed_grid(root: Path, claim_expr: str) -> None:
+    """A grid for the fixture's seed 1 (its actor stays out of git, as a seed run's
+    does: the run record's hash of it stands in), and a claim that reads it."""
+    record = json.loads(
+        (root / ARTIFACTS / "seeds" / "seed1" / "run.json").read_text(encoding="utf-8")
+    )
+    data = grid(root)
+    data["policy_sha256"] = record["artifact_sha256"]["walk_actor.onnx"]
+    (root / SEED_GRID).write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    meta = root / CHAPTER / "meta.yaml"
+    meta.write_text(
+        meta.read_text(encoding="utf-8")
+        + f"- id: reads-seed-grid\n  text: the seed's grid is read\n"
+        f"  expr: {claim_expr}\n",
+        encoding="utf-8",
+    )
+
+
+def test_a_seed_runs_grid_is_read_beside_its_record_and_checked(course):
+    cell = "policies.learned[0][0].stays_up_frac"
+    add_seed_grid(course, f"seeds[1].robustness.{cell} == robustness.{cell}")
+    diags = write.check(course)
+    assert not diags.failed(strict=True), diags.report()
+    claims = [d for d in diags.items if d.code.startswith("claim")]
+    assert claims == []
+
+
+def test_a_claim_on_a_seed_runs_grid_can_be_false(course):
+    cell = "policies.learned[0][0].stays_up_frac"
+    add_seed_grid(course, f"seeds[1].robustness.{cell} != robustness.{cell}")
+    codes = [d.code for d in write.check(course).items]
+    assert "claim-false" in codes
+
+
+def test_a_seed_runs_grid_is_stale_against_its_records_actor_hash(course):
+    add_seed_grid(course, "len(seeds) == 3")
+    data = json.loads((course / SEED_GRID).read_text(encoding="utf-8"))
+    data["policy_sha256"] = "0" * 64
+    (course / SEED_GRID).write_text(json.dumps(data), encoding="utf-8")
+    [d] = [d for d in write.check(course).items if d.code == "robustness-stale"]
+    assert (d.path, d.line, d.severity) == (SEED_GRID, 1, "warning")
+    assert f"{ARTIFACTS}/seeds/seed1/walk_actor.onnx" in d.message
+
+
+def robustness_script():
+    """chapters/ch2.5_walk/robustness.py, loaded as a module."""
+    path = Path(__file__).resolve().parents[1] / "chapters" / "ch2.5_walk"
+    spec = importlib.util.spec_from_file_location("robustness", path / "robustness.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def a_run_folder(dest: Path) -> Path:
+    dest.mkdir(parents=True)
+    for name in ("walk_actor.onnx", "run.json"):
+        shutil.copy(FIXTURE / ARTIFACTS / name, dest / name)
+    return dest
+
+
+def test_the_script_measures_each_folder_into_its_own_grid(tmp_path):
+    """Two runs' folders, a one-cell grid of one start: a robustness.json in each,
+    one the builder reads without a complaint, naming that folder's actor."""
+    script = robustness_script()
+    folders = [a_run_folder(tmp_path / name) for name in ("ref", "seed1")]
+    args = ["--episodes", "1", "--mass_scales", "1.0", "--shove_scales", "0"]
+    assert script.main(["--artifacts", *map(str, folders), *args]) == 0
+    for folder in folders:
+        diags = Diagnostics(tmp_path)
+        measured = load_robustness(folder, diags)
+        assert measured is not None and not diags.items, diags.report()
+        actor = (folder / "walk_actor.onnx").read_bytes()
+        assert measured.data["policy_sha256"] == hashlib.sha256(actor).hexdigest()
+        assert len(measured.cells("learned")) == 1
+
+
+def test_by_default_the_script_measures_the_reference_and_its_seeds(tmp_path):
+    script = robustness_script()
+    reference = a_run_folder(tmp_path / "ref")
+    for name in ("seed10", "seed2"):
+        a_run_folder(reference / "seeds" / name)
+    (reference / "seeds" / "seed3").mkdir()  # no actor: not trained here
+    assert script.seed_folders(reference) == [
+        reference,
+        reference / "seeds" / "seed2",
+        reference / "seeds" / "seed10",
+    ]

@@ -67,22 +67,38 @@ claims:
     robustness.mass_scales[0] < 1 and robustness.mass_scales[1] == 1
     and robustness.mass_scales[3] > 1.5 and robustness.shove_scales[1] == 1
     and robustness.shove_scales[2] == 2
+- id: every-seed-has-the-same-grid
+  text: each seed's actor was measured on the reference grid, from as many starts
+  expr: >-
+    len(seeds) == 3 and seeds[0].run_record == 'run.json'
+    and seeds[1].seed == 1 and seeds[2].seed == 2
+    and all(s.robustness.mass_scales == robustness.mass_scales
+    and s.robustness.shove_scales == robustness.shove_scales
+    and s.robustness.seeds == robustness.seeds for s in seeds)
 - id: trot-takes-the-button-shove
   text: on the nominal torso the trot stays up from every start after the button's shove
   expr: robustness.policies.trot[1][1].stays_up_frac == 1
 - id: trot-falls-to-a-double-shove
   text: a shove twice the button's fells the trot from every start on every torso
   expr: all(row[2].stays_up_frac == 0 for row in robustness.policies.trot)
-- id: learned-falls-more-at-the-button-shove
-  text: at the button's shove the learned gait stays up less often than the trot
+- id: button-shove-steadiness-depends-on-the-seed
+  text: >-
+    at the button's shove the reference seed's gait stays up less often than the trot,
+    and another seed's at least as often
   expr: >-
     robustness.policies.learned[1][1].stays_up_frac
     < robustness.policies.trot[1][1].stays_up_frac
+    and any(s.robustness.policies.learned[1][1].stays_up_frac
+    >= robustness.policies.trot[1][1].stays_up_frac for s in seeds)
 - id: learned-sometimes-survives-hard-shoves
-  text: the learned gait sometimes survives a shove twice the button's
-  expr: any(row[2].stays_up_frac > 0 for row in robustness.policies.learned)
-- id: learned-more-fragile-when-lighter
-  text: unshoved, the learned gait stays up less often on the lightest torso than the heaviest
+  text: on every seed the learned gait sometimes survives a shove twice the button's
   expr: >-
-    robustness.policies.learned[0][0].stays_up_frac
-    < robustness.policies.learned[3][0].stays_up_frac
+    all(any(row[2].stays_up_frac > 0 for row in s.robustness.policies.learned)
+    for s in seeds)
+- id: learned-more-fragile-when-lighter
+  text: >-
+    on every seed, unshoved, the learned gait stays up less often on the lightest torso
+    than the heaviest
+  expr: >-
+    all(s.robustness.policies.learned[0][0].stays_up_frac
+    < s.robustness.policies.learned[3][0].stays_up_frac for s in seeds)

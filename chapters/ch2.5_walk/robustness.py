@@ -5,14 +5,16 @@ A grid of torso mass scales x shoves: each cell plays K held-out starts of a pol
 torso that heavy (or light), shoved backwards at one fixed moment with a multiple of the
 shove the page's Shove button applies (the env spec's `shove`), and counts how many
 starts stay up and how far they get. Training only ever saw masses within ±dr_mass_frac
-and no shove at all.
+and no shove at all. One seed's policy is one draw of training's luck, so the grid is
+measured for every training seed's actor, each into its own run folder.
 
-    python chapters/ch2.5_walk/robustness.py  # the reference run's actor
+    python chapters/ch2.5_walk/robustness.py  # the reference run and its seeds/seed<N>/
     python chapters/ch2.5_walk/robustness.py --episodes 20 --mass_scales 0.5 1.0 2.0
+    python chapters/ch2.5_walk/robustness.py --artifacts policies/ch2.5_walk
 
-Writes <artifacts>/robustness.json (format zero2robot-robustness/1, docs/artifacts.md).
-The file records the sha256 of the actor and of the env it measured, so the site's build
-says it is stale when either changes.
+Writes <artifacts>/robustness.json for each folder (format zero2robot-robustness/1,
+docs/artifacts.md). The file records the sha256 of the actor and of the env it measured,
+so the site's build says it is stale when either changes.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from common.atomic import atomic_write_text  # noqa: E402
 from common.envs.quadruped import QuadrupedEnv, env_spec  # noqa: E402
 from common.envs.quadruped.baselines import make_trot  # noqa: E402
 from common.envs.quadruped.evaluate import evaluate_many  # noqa: E402
+from common.formats.actor_onnx import FILE as ACTOR  # noqa: E402
 from common.formats.robustness import FILE, FORMAT  # noqa: E402
 from common.onnx_policy import onnx_policy  # noqa: E402
 from common.stats import describe  # noqa: E402
@@ -88,12 +91,24 @@ def env_hashes(record: dict) -> dict[str, str]:
     }
 
 
+def seed_folders(reference: Path) -> list[Path]:
+    """The reference run's folder and each seeds/seed<N>/ run beside it that has an
+    actor (the sweep in sweeps/ch2.5_seeds.yaml writes them there)."""
+    seeds = sorted(
+        (f for f in (reference / "seeds").glob("seed*") if (f / ACTOR).is_file()),
+        key=lambda f: (len(f.name), f.name),
+    )
+    return [reference, *seeds]
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument(
         "--artifacts",
-        default=str(ARTIFACTS),
-        help="folder with walk_actor.onnx and run.json (default: the reference run)",
+        nargs="+",
+        default=None,
+        help="folders with walk_actor.onnx and run.json, each measured into its own "
+        "robustness.json (default: the reference run and its seeds/seed<N>/ runs)",
     )
     p.add_argument("--episodes", type=int, default=10, help="held-out starts per cell")
     p.add_argument(
@@ -123,16 +138,27 @@ def main(argv: list[str] | None = None) -> int:
             "shove scales >= 0"
         )
     argv_used = sys.argv[1:] if argv is None else argv
-    folder = (
-        Path(a.artifacts) if Path(a.artifacts).is_absolute() else REPO / a.artifacts
+    folders = (
+        [Path(f) if Path(f).is_absolute() else REPO / f for f in a.artifacts]
+        if a.artifacts
+        else seed_folders(ARTIFACTS)
     )
-    onnx_path, run_path = folder / "walk_actor.onnx", folder / "run.json"
-    for path in (onnx_path, run_path):
-        if not path.is_file():
-            p.error(
-                f"{path} is missing: train first (python chapters/ch2.5_walk/walk.py)"
-            )
-    record = json.loads(run_path.read_text(encoding="utf-8"))
+    for folder in folders:
+        for path in (folder / ACTOR, folder / "run.json"):
+            if not path.is_file():
+                p.error(
+                    f"{path} is missing: train first "
+                    "(python chapters/ch2.5_walk/walk.py)"
+                )
+    for folder in folders:
+        measure_folder(folder, a, argv_used)
+    return 0
+
+
+def measure_folder(folder: Path, a: argparse.Namespace, argv_used: list[str]) -> None:
+    """One run's actor and the trot over the grid, into <folder>/robustness.json."""
+    onnx_path = folder / ACTOR
+    record = json.loads((folder / "run.json").read_text(encoding="utf-8"))
     eval_seed = (
         record["evaluation"]["eval_seed"] if a.eval_seed is None else a.eval_seed
     )
@@ -176,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     cells = len(a.mass_scales) * len(a.shove_scales)
     print(
         f"robustness: {len(policies)} policies x {cells} cells x {a.episodes} starts "
-        f"in {time.perf_counter() - t0:.1f} s -> {folder / 'robustness.json'}"
+        f"in {time.perf_counter() - t0:.1f} s -> {folder / FILE}"
     )
     for name, rows in grid.items():
         print(
@@ -185,7 +211,6 @@ def main(argv: list[str] | None = None) -> int:
         )
         for row in rows:
             print("  " + "  ".join(f"{c['stays_up_frac']:4.0%}" for c in row))
-    return 0
 
 
 if __name__ == "__main__":
