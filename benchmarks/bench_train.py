@@ -1,19 +1,20 @@
-"""How fast does walk.py train? Measured, with the numbers to report, at 1 and at 2
-threads.
+"""How fast does walk.py train? Measured against what a user would pick instead.
 
 1. ms per SAC update: walk.py's `sac_update` against the plain eager update in
    `../shared/bench/sac_reference.py` (same sizes, same process, interleaved rounds, so
    the machine's noise hits both alike), reported as a ratio at each thread count. Where
    `../shared` is absent (a learner's checkout) the comparison is skipped, saying so,
    and walk.py is timed alone.
-2. end-to-end env steps/s of a short real training run (env, acting, updates, the
-   held-out evaluations and snapshots), at walk.py's default thread count.
+2. end-to-end env steps/s of walk.py's training loop (env, acting, updates; the final
+   evaluation left out, as the peers have none) at the peers' hyperparameters, and,
+   with `--peers-python`, Stable-Baselines3's and SBX's SAC on the same env in the same
+   sitting (`../shared/bench/peer_sac.py`, run by that interpreter, which has them).
 
 Every figure is printed with the CPU steal share of its stretch (/proc/stat): a number
 taken while the hypervisor lent the cores elsewhere is slower than the code.
 
     python benchmarks/bench_train.py                   # defaults: hidden 256, batch 256
-    python benchmarks/bench_train.py --threads 1 2 4 --rounds 5
+    python benchmarks/bench_train.py --rounds 5 --peers-python /tmp/peers/bin/python
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -30,6 +32,7 @@ import torch
 
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE = REPO.parent / "shared" / "bench" / "sac_reference.py"
+PEERS = REPO.parent / "shared" / "bench" / "peer_sac.py"
 sys.path.insert(0, str(REPO))
 
 from common.run_output import cpu_ticks, steal_share  # noqa: E402
@@ -47,7 +50,7 @@ def walk_update_fn(walk, hidden: int, batch: int, buffer: int = 50_000):
     """walk.py's update on a random buffer of the same shape as the reference's."""
     cfg = walk.Config(hidden_dim=hidden, batch_size=batch)
     device = torch.device("cpu")
-    learner = walk.build_learner(cfg, torch.ones(23), device)
+    learner = walk.Learner(23, 8, hidden, cfg.lr, cfg.alpha, cfg.autotune, device)
     buf = walk.ReplayBuffer(buffer, 23, 8, device, seed=0)
     buf.table[:] = torch.randn(buf.table.shape).numpy()
     buf.table[:, buf.cols[4]] = (torch.rand(buffer) < 0.01).float().numpy()
@@ -101,7 +104,7 @@ def time_updates(walk, threads: int, a) -> None:
         )
         print(
             f"[{threads} thread{'s' if threads > 1 else ''}] ratio walk/reference: "
-            f"{o / r:.2f}x (goal: at most 0.50x)  {steal}"
+            f"{o / r:.2f}x  {steal}"
         )
     else:
         print(f"  {steal}")
@@ -128,8 +131,20 @@ def main() -> None:
     p.add_argument(
         "--e2e_steps",
         type=int,
-        default=3000,
-        help="env steps of the end-to-end run (0 skips it)",
+        default=6000,
+        help="env steps of the end-to-end runs (0 skips them)",
+    )
+    p.add_argument(
+        "--learning_starts",
+        type=int,
+        default=1000,
+        help="warm-up steps of the end-to-end runs, as peer_sac.py's default",
+    )
+    p.add_argument(
+        "--peers-python",
+        dest="peers_python",
+        default=None,
+        help="a Python with stable-baselines3 and sbx-rl: times them end to end too",
     )
     a = p.parse_args()
     walk = load_module("walk", REPO / "chapters" / "ch2.5_walk" / "walk.py")
@@ -143,23 +158,48 @@ def main() -> None:
         time_updates(walk, threads, a)
 
     if a.e2e_steps:
-        with tempfile.TemporaryDirectory() as out:
-            warm = a.e2e_steps // 3
-            cfg = walk.Config(
-                total_steps=a.e2e_steps,
-                learning_starts=warm,
-                eval_every=a.e2e_steps // 2,
-                out=out,
-            )
-            start, t0 = cpu_ticks(), time.perf_counter()
-            record = walk.train(cfg)
-            wall = time.perf_counter() - t0
-        print(
-            f"end-to-end ({record['machine']['torch_threads']} threads, walk.py's "
-            f"default): {a.e2e_steps} env steps ({a.e2e_steps - warm} updates, 1 "
-            f"held-out evaluation + the final one and the baselines) in {wall:.1f} s, "
-            f"{a.e2e_steps / wall:.0f} env steps/s  {steal_text(start, cpu_ticks())}"
+        end_to_end(walk, a)
+
+
+def end_to_end(walk, a) -> None:
+    """walk.py's loop at the peers' schedule (one gradient step per env step after the
+    warm-up, no evaluation before the end), then each peer, one after the other."""
+    loop_end = []
+    real_finish = walk.TrainingRun.finish
+
+    def finish(run):
+        loop_end.append(time.perf_counter())
+        return real_finish(run)
+
+    walk.TrainingRun.finish = finish
+    with tempfile.TemporaryDirectory() as out:
+        cfg = walk.Config(
+            total_steps=a.e2e_steps,
+            learning_starts=a.learning_starts,
+            eval_every=a.e2e_steps,
+            out=out,
         )
+        start, t0 = cpu_ticks(), time.perf_counter()
+        record = walk.train(cfg)
+        loop = loop_end[0] - t0
+    updates = a.e2e_steps - a.learning_starts
+    print(
+        f"end-to-end walk.py ({record['machine']['torch_threads']} threads, its "
+        f"default): {a.e2e_steps} env steps ({updates} updates) in {loop:.1f} s, "
+        f"{a.e2e_steps / loop:.0f} env steps/s  {steal_text(start, cpu_ticks())}"
+    )
+    if a.peers_python is None:
+        return
+    if not PEERS.exists():
+        print(f"note: {PEERS} is absent: no peers timed")
+        return
+    for peer in ("sb3", "sbx"):
+        start = cpu_ticks()
+        command = [a.peers_python, str(PEERS), "--repo", str(REPO)]
+        command += ["--steps", str(a.e2e_steps), "--learning_starts"]
+        command += [str(a.learning_starts), "--threads", "2", "--only", peer]
+        done = subprocess.run(command, capture_output=True, text=True, check=True)
+        print(f"end-to-end {done.stdout.strip()}  {steal_text(start, cpu_ticks())}")
 
 
 if __name__ == "__main__":

@@ -107,3 +107,18 @@ def steal_share(
     if start is None or end is None or end[1] <= start[1]:
         return None
     return (end[0] - start[0]) / (end[1] - start[1])
+
+
+def quiet_ctrl_c(program: str):
+    """A SIGINT handler for a script's first second (its imports, before it has written
+    anything): one line and exit status 130, not a KeyboardInterrupt traceback from
+    deep inside torch's import."""
+
+    def handler(signum, frame):
+        print(
+            f"\n{program}: interrupted while starting; nothing was written",
+            file=sys.stderr,
+        )
+        raise SystemExit(130)
+
+    return handler

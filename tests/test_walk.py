@@ -41,6 +41,7 @@ from walk_helpers import (
 from common.envs.quadruped import QuadrupedEnv, env_spec
 from common.envs.quadruped.evaluate import evaluate_many
 from common.envs.quadruped.rollout import load_rollout, record_rollout
+from common.run_folder import MARKER
 from common.stats import aggregate, rank_of
 
 POLICIES = REPO / "policies" / "ch2.5_walk"
@@ -66,8 +67,12 @@ def sha256(path: Path) -> str:
 
 def artifact_files(folder: Path) -> dict[str, Path]:
     """The run's artifact set in `folder`: top-level files and snapshots/, by relative
-    path (the checkpoint and the stage are not members)."""
-    top = [p for p in folder.iterdir() if p.is_file() and p.name != "checkpoint.pt"]
+    path (the checkpoint, the stage and the folder's marker are not members)."""
+    top = [
+        p
+        for p in folder.iterdir()
+        if p.is_file() and p.name not in ("checkpoint.pt", MARKER)
+    ]
     snaps = (
         list((folder / "snapshots").rglob("*"))
         if (folder / "snapshots").exists()
@@ -220,9 +225,10 @@ def test_smoke_run_writes_the_whole_v2_set_and_nothing_else(runs):
         for f in ("walk_actor.onnx", "hero_rollout.json")
     }
     assert names == {*ARTIFACTS, "run.json"} | snaps  # the final is not a snapshot
+    assert (out / MARKER).is_file()  # the folder says a run made it
     assert all((out / n).stat().st_size > 0 for n in names)
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        [*ARTIFACTS, "run.json", "snapshots"]
+        [*ARTIFACTS, "run.json", "snapshots", MARKER]
     )
 
 
@@ -487,7 +493,7 @@ def test_every_hero_rollout_is_its_own_onnx_files_episode_from_the_hero_start(ru
 def test_export_matches_the_torch_actor_and_fails_loudly_when_it_would_not(tmp_path):
     walk = load_walk()
     cfg = walk.Config(hidden_dim=32)
-    actor = walk.Actor(23, 8, 32, torch.ones(23))
+    actor = walk.Actor(23, 8, 32)
     obs = np.random.default_rng(1).normal(size=(300, 23)).astype(np.float32)
     walk.export_onnx(actor, tmp_path / "a.onnx", cfg, 7, obs)
     with torch.inference_mode():
@@ -499,7 +505,7 @@ def test_export_matches_the_torch_actor_and_fails_loudly_when_it_would_not(tmp_p
         def act(self, obs):
             return super().act(obs) + (0.0 if torch.onnx.is_in_onnx_export() else 1e-3)
 
-    bad = Drifting(23, 8, 32, torch.ones(23))
+    bad = Drifting(23, 8, 32)
     with pytest.raises(RuntimeError, match="disagrees"):
         walk.export_onnx(bad, tmp_path / "b.onnx", cfg, 7, obs)
     assert not (tmp_path / "b.onnx").exists()

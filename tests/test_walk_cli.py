@@ -6,10 +6,13 @@ from __future__ import annotations
 
 import os
 import subprocess
+from dataclasses import asdict
 
 import pytest
 import torch
 from walk_helpers import TINY, load_walk, walk_command
+
+from common.run_folder import MARKER
 
 
 @pytest.fixture(scope="module")
@@ -120,6 +123,7 @@ def test_read_only_out_is_refused_at_start(walk, tmp_path, keep_threads):
 def test_corrupt_checkpoint_on_resume_names_the_file_and_what_to_do(
     walk, tmp_path, content, keep_threads
 ):
+    (tmp_path / MARKER).write_text("")
     (tmp_path / "checkpoint.pt").write_bytes(content)
     with pytest.raises(SystemExit) as exit_:
         walk.main([*TINY, "--out", str(tmp_path), "--resume"])
@@ -140,7 +144,8 @@ def test_resume_without_a_checkpoint_is_a_clear_error(walk, tmp_path, keep_threa
 def test_resume_with_other_flags_is_refused_by_name(walk, tmp_path, keep_threads):
     """A checkpoint whose config differs in a flag that changes the numbers."""
     cfg = walk.parse_config([*TINY, "--out", str(tmp_path)])
-    blob = {"config": {**walk.asdict(cfg), "hidden_dim": 64}}
+    blob = {"config": {**asdict(cfg), "hidden_dim": 64}}
+    (tmp_path / MARKER).write_text("")
     torch.save(blob, tmp_path / "checkpoint.pt")
     with pytest.raises(SystemExit) as exit_:
         walk.main([*TINY, "--out", str(tmp_path), "--resume"])

@@ -1,0 +1,551 @@
+"""A training run's plumbing, behind the few calls a training loop makes.
+
+The loop a chapter shows reads like CleanRL's: reset, act, step, store, update,
+evaluate. Everything else a run needs to be trustworthy lives here: the output folder
+(claimed, staged, swapped in as one set), Ctrl-C (the loop stops at a step boundary and
+checkpoints, and `--resume` continues bit for bit), the printed log that is also
+train.log, the progress line, the CPU steal share, the held-out evaluations exported and
+kept as snapshots, and the run record that vouches for every file by its sha256.
+
+A chapter hands in what only it knows as a `Measures`: how to export its actor, how to
+evaluate a policy on held-out starts, how to record the hero episode, and its baselines.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import platform
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from common import checkpoint as checkpoints
+from common.atomic import atomic_write_text
+from common.formats import actor_onnx, run_record
+from common.formats import rollout as rollout_format
+from common.onnx_policy import onnx_policy
+from common.provenance import code_hashes, sha256_of, versions
+from common.run_folder import claim, out_path, shown, swap_in
+from common.run_output import Log, ProgressLine, cpu_ticks
+from common.stats import aggregate, rank_of
+
+WALKS_AT = 0.5
+"""Metres: an evaluation whose mean forward distance is beyond this counts as
+walking."""
+RESUME_MAY_CHANGE = ("resume", "fresh", "threads", "out")
+"""Flags a resumed run may give differently: they do not change what it computes
+(a run folder may be moved before it is resumed)."""
+
+
+class RunError(Exception):
+    """The run cannot start or continue, for a reason the user can fix; one line."""
+
+
+class Interrupted(Exception):
+    """Ctrl-C or SIGTERM arrived; the loop stopped at a step boundary and
+    checkpointed."""
+
+
+@dataclass
+class Measures:
+    """What a chapter knows that the plumbing does not."""
+
+    export: Callable
+    """(actor, path, step, check_obs) -> None: write the actor as an ONNX file."""
+    evaluate: Callable
+    """(policy, seeds) -> [episode summary]: a batched policy from each held-out start
+    on the nominal body."""
+    record: Callable
+    """(policy, seed, path) -> rollout: the hero episode, one observation at a time,
+    saved at path."""
+    baselines: Callable
+    """(seeds) -> {name: [episode summary]}: the yardsticks on the same starts."""
+    env_dir: Path
+    """The env's folder: its files' sha256 go into the run record."""
+
+
+@dataclass
+class RunState:
+    """The loop's bookkeeping: all of it goes into the checkpoint, so a resumed run ends
+    with the same artifacts (and the same whole log) as one that was never stopped."""
+
+    command: str
+    step: int = 0
+    elapsed: float = 0.0
+    steal_ticks: int = 0
+    total_ticks: int = 0
+    curve: list[dict] = field(default_factory=list)
+    evals: list[dict] = field(default_factory=list)
+    snapshots: list[dict] = field(default_factory=list)
+    log: list[str] = field(default_factory=list)
+    emergence: int | None = None
+
+
+class TrainingRun:
+    """One run of a training script: `with TrainingRun(...) as run:` around its loop.
+
+    Entering claims --out (after the flags and the device were checked, so a refusal
+    leaves nothing behind) and turns Ctrl-C into a request the loop honours at its next
+    step boundary."""
+
+    def __init__(self, cfg, program: Path, root: Path, measures: Measures, header: str):
+        self.cfg, self.program, self.root, self.measures = cfg, program, root, measures
+        self.header = header
+        self.parts: dict[str, object] = {}
+        self.state = RunState(command=command_line(program, root))
+        self.stop_signal: int | None = None
+
+    # -- the calls a training loop makes -------------------------------------------
+
+    def __enter__(self) -> TrainingRun:
+        self.old_handlers = {
+            s: signal.signal(s, self._on_signal)
+            for s in (signal.SIGINT, signal.SIGTERM)
+        }
+        try:
+            self.folder = claim(
+                out_path(self.cfg.out, self.root),
+                self.root,
+                self.cfg.resume,
+                self.cfg.fresh,
+            )
+        except ValueError as e:
+            self._restore_handlers()
+            raise RunError(str(e)) from None
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._restore_handlers()
+
+    def track(self, **parts) -> None:
+        """What a checkpoint saves and a resume restores: the learner, the replay
+        buffer, the env, the numpy generator (torch's global RNG always)."""
+        self.parts = parts
+
+    def start(self, obs: np.ndarray) -> np.ndarray:
+        """Resume from the checkpoint when asked (returning the observation the loop
+        stopped at), and start the log, the clock and the progress line."""
+        if self.cfg.resume:
+            obs = self._load_checkpoint()
+        self.log = Log(self.state.log)
+        if self.cfg.resume:
+            where = shown(self.folder.checkpoint, self.root)
+            self.log(f"resumed from {where} at step {self.state.step}")
+        else:
+            self.log(self.header)
+        self.progress = ProgressLine(self.cfg.total_steps, start_step=self.state.step)
+        self.t_start = time.perf_counter() - self.state.elapsed
+        self.ticks = cpu_ticks()
+        return obs
+
+    def steps(self):
+        """The env steps still to take, 1-based: all of them, or those after the
+        checkpoint."""
+        return range(self.state.step + 1, self.cfg.total_steps + 1)
+
+    def check_loss(self, loss: torch.Tensor, step: int) -> None:
+        if not torch.isfinite(loss):
+            where = shown(self.folder.checkpoint, self.root)
+            raise FloatingPointError(
+                f"critic loss is {loss.item()} at step {step}; stopping. The last good "
+                f"checkpoint (from the last evaluation) is kept at {where}"
+            )
+
+    def evaluate(self, step: int, obs: np.ndarray) -> None:
+        """Export the actor as this step's snapshot, measure it on the curve's held-out
+        starts, log the point and checkpoint."""
+        snapshot = run_record.snapshot_dir(step)
+        folder = self.folder.stage / snapshot
+        folder.mkdir(parents=True, exist_ok=True)
+        onnx_path, rollout_path = folder / actor_onnx.FILE, folder / rollout_format.FILE
+        self._export(onnx_path, step)
+        seeds = self.held_out_seeds(self.cfg.eval_episodes)
+        agg, hero = self._measure(onnx_path, rollout_path, seeds)
+        self._record_evaluation(step, agg, hero)
+        self.state.snapshots.append(
+            {
+                "step": step,
+                "onnx": f"{snapshot}/{actor_onnx.FILE}",
+                "rollout": f"{snapshot}/{rollout_format.FILE}",
+                "sha256": {
+                    "onnx": sha256_of(onnx_path),
+                    "rollout": sha256_of(rollout_path),
+                },
+            }
+        )
+        self.log(eval_line(step, self.cfg.total_steps, agg), self.progress)
+        self._checkpoint(step, obs)
+
+    def end_step(self, step: int, obs: np.ndarray) -> None:
+        """Redraw the progress line; after Ctrl-C, checkpoint and stop."""
+        self.progress.update(step)
+        last = step == self.cfg.total_steps  # an interrupted finish resumes into it
+        if last or self.stop_signal is not None:
+            self.progress.clear()
+            self._checkpoint(step, obs)
+        if self.stop_signal is not None:
+            where = shown(self.folder.checkpoint, self.root)
+            raise Interrupted(
+                f"interrupted at step {step}/{self.cfg.total_steps}: checkpoint "
+                f"written to {where}; continue with the same flags plus --resume"
+            )
+
+    def finish(self) -> dict:
+        """The final evaluation by the exported file itself, the baselines on the same
+        starts, then every artifact written into the stage and swapped in as one set.
+        Ctrl-C here leaves --out as it was; the checkpoint resumes into this."""
+        self._restore_handlers()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        cfg, state, stage, log = self.cfg, self.state, self.folder.stage, self.log
+        t_finish, ticks = time.perf_counter(), cpu_ticks()
+        seeds = self.held_out_seeds(cfg.final_eval_episodes)
+        onnx_path = stage / actor_onnx.FILE
+        self._export(onnx_path, cfg.total_steps)
+        final, hero = self._measure(onnx_path, stage / rollout_format.FILE, seeds)
+        self._record_evaluation(cfg.total_steps, final, hero)
+        log(
+            eval_line(cfg.total_steps, cfg.total_steps, final)
+            + f"  (final: {actor_onnx.FILE})"
+        )
+        distances = [s["forward_distance"] for s in final["per_start"]]
+        rank = rank_of(hero["forward_distance"], distances)
+        log(
+            f"hero (the first held-out start, seed {seeds[0]}): fwd_dist "
+            f"{hero['forward_distance']:+.3f}m, {rank} of {len(seeds)} by distance"
+        )
+        baselines = {
+            name: aggregate(s) for name, s in self.measures.baselines(seeds).items()
+        }
+        log(
+            f"baselines on the same {len(seeds)} held-out starts, by the same "
+            "evaluate():"
+        )
+        for name, agg in {**baselines, "learned": final}.items():
+            d = agg["forward_distance"]
+            log(
+                f"  {name:<8} fwd_dist {d['mean']:+.3f} ± {d['sd']:.3f}m  return "
+                f"{agg['episode_return']['mean']:6.1f}  stays up {agg['stays_up']}/"
+                f"{agg['episodes']}"
+            )
+        log(emergence_line(state.emergence, cfg.total_steps))
+        wall = state.elapsed + time.perf_counter() - t_finish
+        self._count_ticks(ticks)
+        steal = state.steal_ticks / state.total_ticks if state.total_ticks else None
+        log(
+            f"wall clock: {wall / 60:.1f} min "
+            f"({cfg.total_steps / wall:.0f} env steps/s)"
+            + (f", CPU steal {steal:.1%}" if steal is not None else "")
+        )
+        write_csv(stage / run_record.CURVE_FILE, run_record.CURVE_COLUMNS, state.curve)
+        write_csv(stage / run_record.EVALS_FILE, run_record.EVALS_COLUMNS, state.evals)
+        atomic_write_text(stage / run_record.LOG_FILE, "\n".join(log.lines) + "\n")
+        record = self._record(final, hero, rank, seeds, baselines, wall, steal)
+        atomic_write_text(stage / run_record.FILE, json.dumps(record, indent=2) + "\n")
+        swap_in(self.folder)
+        return record
+
+    def held_out_seeds(self, episodes: int) -> list[int]:
+        """The fixed starts every evaluation uses; the first one is the hero's."""
+        return [self.cfg.eval_seed + i for i in range(episodes)]
+
+    # -- behind the calls ----------------------------------------------------------
+
+    def _on_signal(self, signum, frame) -> None:
+        self.stop_signal = signum
+
+    def _restore_handlers(self) -> None:
+        for s, h in getattr(self, "old_handlers", {}).items():
+            signal.signal(s, h)
+        self.old_handlers = {}
+
+    def _export(self, path: Path, step: int) -> None:
+        buffer = self.parts["buffer"]
+        actor = self.parts["learner"].actor
+        self.measures.export(actor, path, step, check_observations(buffer))
+
+    def _measure(
+        self, onnx_path: Path, rollout_path: Path, seeds: list[int]
+    ) -> tuple[dict, dict]:
+        """Evaluate an exported actor on the held-out starts and record its hero
+        episode (the first start) with the same file, one observation at a time, as
+        the page replays it. Returns (Aggregate, the hero's summary)."""
+        policy = onnx_policy(onnx_path)
+        summaries = self.measures.evaluate(policy, seeds)
+        hero = self.measures.record(policy, seeds[0], rollout_path)
+        if hero["summary"] != summaries[0]:  # a batch of 1 and of K: the same episode
+            raise RuntimeError(
+                f"{onnx_path}: the hero start's episode differs between the "
+                f"batched evaluation and the recording"
+            )
+        return aggregate(summaries), hero["summary"]
+
+    def _record_evaluation(self, step: int, agg: dict, hero: dict) -> None:
+        self.state.curve.append(curve_row(step, agg, hero))
+        per_start = run_record.EVALS_COLUMNS[3:]
+        self.state.evals.extend(
+            {
+                "step": step,
+                "start": i,
+                **{k: s[k] for k in per_start},
+                "seed": s["seed"],
+            }
+            for i, s in enumerate(agg["per_start"])
+        )
+        walks = agg["forward_distance"]["mean"] > WALKS_AT
+        if self.state.emergence is None and walks:
+            self.state.emergence = step
+
+    def _count_ticks(self, since) -> None:
+        now = cpu_ticks()
+        if now and since:
+            self.state.steal_ticks += now[0] - since[0]
+            self.state.total_ticks += now[1] - since[1]
+
+    def _checkpoint(self, step: int, obs: np.ndarray) -> None:
+        self._count_ticks(self.ticks)
+        self.ticks = cpu_ticks()
+        self.state.step = step
+        self.state.elapsed = time.perf_counter() - self.t_start
+        blob = {
+            "parts": {name: state_of(part) for name, part in self.parts.items()},
+            "torch_rng": torch.get_rng_state(),
+            "cuda_rng": torch.cuda.get_rng_state_all()
+            if torch.cuda.is_available()
+            else None,
+            "obs": obs,
+            "state": asdict(self.state),
+            "config": asdict(self.cfg),
+        }
+        checkpoints.save(self.folder.checkpoint, blob)
+
+    def _load_checkpoint(self) -> np.ndarray:
+        path = self.folder.checkpoint
+        where = shown(path, self.root)
+        try:
+            blob = checkpoints.load(path)
+            saved = blob["config"]
+            if not isinstance(saved, dict):
+                raise TypeError(f"its config is a {type(saved).__name__}, not a dict")
+        except (checkpoints.CheckpointError, KeyError, TypeError) as e:
+            raise RunError(
+                f"{where} is not a checkpoint of this script ({describe(e)}); "
+                "delete it and start over with --fresh"
+            ) from None
+        changed = {
+            k: (v, getattr(self.cfg, k))
+            for k, v in saved.items()
+            if k not in RESUME_MAY_CHANGE and getattr(self.cfg, k, v) != v
+        }
+        if changed:  # a resumed run must be the same run, or its numbers mean nothing
+            raise RunError(
+                "--resume with other flags than the checkpoint's: "
+                + ", ".join(
+                    f"--{k} was {a!r}, now {b!r}" for k, (a, b) in changed.items()
+                )
+            )
+        try:
+            for name, part in self.parts.items():
+                load_state(part, blob["parts"][name])
+            torch.set_rng_state(blob["torch_rng"])
+            if blob["cuda_rng"] is not None and torch.cuda.is_available():
+                torch.cuda.set_rng_state_all(blob["cuda_rng"])
+            self.state = RunState(**blob["state"])
+            obs = np.asarray(blob["obs"])
+        except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as e:
+            raise RunError(
+                f"{where} does not fit this run ({describe(e)}); "
+                "delete it and start over with --fresh"
+            ) from None
+        self._check_staged_snapshots()
+        return obs
+
+    def _check_staged_snapshots(self) -> None:
+        """The snapshots the checkpoint's record names must still be in the stage, as
+        written: a record that vouches for missing files would be a lie."""
+        for snap in self.state.snapshots:
+            for kind in ("onnx", "rollout"):
+                path = self.folder.stage / snap[kind]
+                if not path.is_file() or sha256_of(path) != snap["sha256"][kind]:
+                    raise RunError(
+                        f"{shown(path, self.root)}, which the checkpoint's run has "
+                        "written, is missing or changed; start over with --fresh"
+                    )
+
+    def _record(self, final, hero, rank, seeds, baselines, wall, steal) -> dict:
+        cfg, state, stage = self.cfg, self.state, self.folder.stage
+        return {
+            "format": run_record.FORMAT,
+            "command": state.command,
+            "args": asdict(replace(cfg, resume=False, fresh=False)),  # not its resumes
+            "seed": cfg.seed,
+            "versions": versions(),
+            "machine": {
+                "platform": platform.platform(),
+                "processor": platform.processor() or platform.machine(),
+                "cpu_count": os.cpu_count(),
+                "torch_threads": torch.get_num_threads(),
+                "device": str(self.parts["learner"].log_alpha.device),
+                "cpu_steal_frac": steal,
+            },
+            "wall_clock_s": round(wall, 2),
+            "total_steps": cfg.total_steps,
+            "gait_emergence_step": state.emergence,
+            "evaluation": {
+                "eval_seed": cfg.eval_seed,
+                "curve_episodes": cfg.eval_episodes,
+                "final_episodes": cfg.final_eval_episodes,
+                "hero_seed": seeds[0],
+                "hero_rule": "the first held-out start, fixed before training",
+            },
+            "final": final,
+            "hero": {
+                "seed": seeds[0],
+                "rank_by_distance": rank,
+                "of": len(seeds),
+                "summary": hero,
+            },
+            "baselines": baselines,
+            "snapshots": state.snapshots,
+            "artifact_sha256": {
+                name: sha256_of(stage / name) for name in run_record.HASHED_ARTIFACTS
+            },
+            "sha256": code_hashes(self.program, self.measures.env_dir, self.root),
+        }
+
+
+# -- what a checkpoint holds of each part ------------------------------------------
+
+
+def state_of(part):
+    """A part's state as tensors and plain data: a module's or optimizer's state dict,
+    a tensor, a numpy generator's state, an env's snapshot, a replay buffer's rows; any
+    other object (the learner) as the states of its attributes."""
+    if isinstance(part, torch.nn.Module | torch.optim.Optimizer):
+        return part.state_dict()
+    if isinstance(part, torch.Tensor):
+        return part.detach().cpu().clone()
+    if isinstance(part, np.random.Generator):
+        return part.bit_generator.state
+    if hasattr(part, "snapshot"):
+        return part.snapshot()
+    if hasattr(part, "table"):
+        return {
+            "rows": part.table[: part.size].copy(),
+            "size": part.size,
+            "next": part.next,
+            "generator": part.generator.get_state(),
+        }
+    if hasattr(part, "__dict__"):
+        return {name: state_of(value) for name, value in vars(part).items()}
+    return part  # a number or None: fixed by the config, nothing to restore
+
+
+def load_state(part, saved) -> None:
+    """The inverse of state_of, into the live part (shapes must match)."""
+    if isinstance(part, torch.nn.Module | torch.optim.Optimizer):
+        part.load_state_dict(saved)
+    elif isinstance(part, torch.Tensor):
+        if part.shape != saved.shape:
+            raise ValueError(
+                f"a tensor of shape {tuple(saved.shape)}, not {tuple(part.shape)}"
+            )
+        with torch.no_grad():
+            part.copy_(saved)
+    elif isinstance(part, np.random.Generator):
+        part.bit_generator.state = saved
+    elif hasattr(part, "snapshot"):
+        part.restore(saved)
+    elif hasattr(part, "table"):
+        rows = np.asarray(saved["rows"])
+        if rows.shape[1:] != part.table.shape[1:] or len(rows) > len(part.table):
+            raise ValueError(
+                f"replay rows of shape {rows.shape}, not {part.table.shape}"
+            )
+        part.table[: len(rows)] = rows
+        part.size, part.next = int(saved["size"]), int(saved["next"])
+        part.generator.set_state(saved["generator"])
+    elif hasattr(part, "__dict__"):
+        for name, value in vars(part).items():
+            load_state(value, saved[name])
+
+
+# -- small pieces ------------------------------------------------------------------
+
+
+def describe(e: Exception) -> str:
+    """An exception as a few words for a one-line message."""
+    if isinstance(e, KeyError):
+        return f"it has no {e.args[0]!r}"
+    text = " ".join(line.strip() for line in str(e).splitlines() if line.strip())
+    return (text[:300] + "...") if len(text) > 300 else text or type(e).__name__
+
+
+def command_line(program: Path, root: Path) -> str:
+    import sys
+
+    return " ".join(["python", shown(program.resolve(), root), *sys.argv[1:]])
+
+
+def check_observations(buffer) -> np.ndarray:
+    """Up to 300 stored observations, spread over the buffer, to check an export on."""
+    rows = np.linspace(0, buffer.size - 1, min(buffer.size, 300)).astype(int)
+    return buffer.table[rows, buffer.cols[0] : buffer.cols[1]]
+
+
+def write_csv(path: Path, columns, rows: list[dict]) -> None:
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, text.getvalue())
+
+
+def curve_row(step: int, agg: dict, hero: dict) -> dict:
+    d, r = agg["forward_distance"], agg["episode_return"]
+    return {
+        "step": step,
+        "episodes": agg["episodes"],
+        "forward_distance_mean": d["mean"],
+        "forward_distance_sd": d["sd"],
+        "forward_distance_iqm": d["iqm"],
+        "forward_distance_iqm_low": d["iqm_low"],
+        "forward_distance_iqm_high": d["iqm_high"],
+        "episode_return_mean": r["mean"],
+        "episode_return_sd": r["sd"],
+        "stays_up_frac": agg["stays_up_frac"],
+        "length_mean": agg["length_mean"],
+        "hero_forward_distance": hero["forward_distance"],
+        "hero_length": hero["length"],
+        "hero_terminated": hero["terminated"],
+    }
+
+
+def eval_line(step: int, total: int, agg: dict) -> str:
+    """One evaluation's line: mean ± sd of the distance, its IQM interval, how many
+    starts stayed up, and the mean return."""
+    d = agg["forward_distance"]
+    return (
+        f"step {step:>6}/{total}  fwd_dist {d['mean']:+.3f} ± {d['sd']:.3f}m "
+        f"(IQM {d['iqm']:+.3f} [{d['iqm_low']:+.3f}, {d['iqm_high']:+.3f}])  "
+        f"stays up {agg['stays_up']}/{agg['episodes']}  "
+        f"return {agg['episode_return']['mean']:6.1f}"
+    )
+
+
+def emergence_line(emergence: int | None, total_steps: int) -> str:
+    if emergence:
+        return (
+            f"gait emergence: walks (mean fwd > {WALKS_AT}m) at {emergence} env steps"
+        )
+    return (
+        f"gait emergence: does not walk (mean fwd > {WALKS_AT}m) within "
+        f"{total_steps} env steps"
+    )
