@@ -29,6 +29,7 @@ from common.run_output import quiet_ctrl_c
 signal.signal(signal.SIGINT, quiet_ctrl_c("walk.py"))  # Ctrl-C while importing torch
 
 import copy
+import functools
 import json
 import math
 import os
@@ -244,9 +245,10 @@ class Learner:
         self.log_alpha = torch.tensor(
             math.log(alpha), device=device, requires_grad=autotune
         )
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=lr)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr) if autotune else None
+        adam = functools.partial(torch.optim.Adam, lr=lr, fused=True)  # fused: speed
+        self.actor_opt = adam(self.actor.parameters())
+        self.critic_opt = adam(self.critic.parameters())
+        self.alpha_opt = adam([self.log_alpha]) if autotune else None
         self.target_entropy = -float(act_dim)  # a common rule: minus the action size
 
 
@@ -320,8 +322,7 @@ def sac_update(
     learner.actor_opt.step()
     learner.critic.requires_grad_(True)
 
-    # The temperature rises while the policy's entropy (-log pi) is below its target,
-    # and falls while it is above.
+    # The temperature rises while the entropy -log pi is below its target, else falls.
     if learner.alpha_opt is not None:
         entropy_gap = log_prob.detach() + learner.target_entropy
         alpha_loss = -(learner.log_alpha.exp() * entropy_gap).mean()
