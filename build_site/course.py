@@ -24,7 +24,15 @@ from .derived import DERIVED, chapter_namespace
 from .errors import Diagnostics
 from .robustness import Robustness, load_robustness
 from .robustness import check_fresh as check_robustness_fresh
-from .sources import LineDict, check_types, line_of, load_yaml, read_text, read_yaml
+from .sources import (
+    INVALID,
+    LineDict,
+    check_types,
+    line_of,
+    load_yaml,
+    read_text,
+    read_yaml,
+)
 from .values import ValueUnknown
 
 COURSE_FILE = "course.yaml"
@@ -240,7 +248,15 @@ def _read_page(ch: Chapter, diags: Diagnostics) -> None:
     front = load_yaml(
         "\n".join(lines[1:end]), ch.md_path, diags, code="front-matter", line_offset=1
     )
+    if front is INVALID:
+        return
     if front is None:
+        diags.error(
+            ch.md_path,
+            1,
+            "front-matter",
+            "the front matter is empty: it must be a mapping (title, number, ...)",
+        )
         return
     if not isinstance(front, dict):
         diags.error(

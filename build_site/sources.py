@@ -113,11 +113,18 @@ def read_text(path: Path, diags: Diagnostics) -> str | None:
     return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
+INVALID = object()
+"""What `load_yaml` returns for text that is not YAML (after reporting it): unlike None,
+which is what an empty or comment-only document parses to, and which no file here may
+be."""
+
+
 def load_yaml(
     text: str, path: Path, diags: Diagnostics, code: str = "yaml", line_offset: int = 0
 ):
     """Parse one YAML document; on a syntax error report `code` at its line and return
-    None."""
+    INVALID. An empty document is None, for the caller to refuse with what it
+    expected."""
     loader = _LineLoader(text, line_offset)
     try:
         value = loader.get_single_data()
@@ -134,7 +141,7 @@ def load_yaml(
             code,
             f"invalid YAML: {problem}" + (f" ({context})" if context else ""),
         )
-        return None
+        return INVALID
     finally:
         loader.dispose()
     for line, key in loader.duplicates:
@@ -191,8 +198,11 @@ def read_yaml(
     is the file's text when the caller has read it already."""
     if text is None:
         text = read_text(path, diags)
-    data = load_yaml(text, path, diags) if text is not None else None
+    data = load_yaml(text, path, diags) if text is not None else INVALID
+    if data is INVALID:
+        return None
     if data is None:
+        diags.error(path, 1, code, f"{path.name} is empty: it must {expected}")
         return None
     if not isinstance(data, shape):
         diags.error(path, 1, code, f"{path.name} must {expected}")
