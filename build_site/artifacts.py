@@ -28,7 +28,7 @@ from common.formats import rollout as rollout_format
 from common.formats import run_record as R
 
 from .errors import Diagnostics
-from .sources import read_text
+from .sources import escapes, read_text
 
 RUN, ROLLOUT, ACTOR = R.FILE, rollout_format.FILE, actor_onnx.FILE
 CURVE, EVALS, LOG = R.CURVE_FILE, R.EVALS_FILE, R.LOG_FILE
@@ -71,6 +71,14 @@ def load_artifacts(
     found = {}
     for name in FILES:
         p = folder / name
+        if escapes(root, p):
+            diags.error(
+                p,
+                1,
+                "path-escapes",
+                f"{name} links to {p.resolve()}, outside the course",
+            )
+            continue
         if not p.is_file():
             diags.error(
                 p,
@@ -182,6 +190,14 @@ def _check_hashes(
         ]
     for rel, digest in named:
         p = folder / rel
+        if rel not in FILES and escapes(diags.root, p):
+            diags.error(
+                folder / RUN,
+                1,
+                "path-escapes",
+                f"run.json names {rel}, outside the course",
+            )
+            continue
         data = (
             found.get(rel)
             if rel in found
@@ -233,8 +249,9 @@ def _check_snapshot(
     folder: Path, snap: dict, model: mujoco.MjModel, diags: Diagnostics
 ) -> None:
     rollout_path, onnx_path = folder / snap["rollout"], folder / snap["onnx"]
-    if not (rollout_path.is_file() and onnx_path.is_file()):
-        return  # reported as missing by _check_hashes
+    paths = (rollout_path, onnx_path)
+    if any(escapes(diags.root, p) or not p.is_file() for p in paths):
+        return  # reported by _check_hashes (outside the course, or missing)
     rollout = _json(rollout_path, rollout_path.read_bytes(), diags)
     if rollout is not None:
         prefix = R.snapshot_dir(snap["step"])

@@ -28,6 +28,7 @@ from .sources import (
     INVALID,
     LineDict,
     check_types,
+    escapes,
     line_of,
     load_yaml,
     read_text,
@@ -486,6 +487,14 @@ def _read_wallclock(root: Path, ch: Chapter, diags: Diagnostics) -> None:
         row = dict(zip(header, (c.strip() for c in cells)), line=line, record=None)
         if row["run_record"]:
             record_path = root / row["run_record"]
+            if Path(row["run_record"]).is_absolute() or escapes(root, record_path):
+                diags.error(
+                    path,
+                    line,
+                    "path-escapes",
+                    f"run_record {row['run_record']} is outside the course",
+                )
+                continue
             try:
                 record = json.loads(record_path.read_text(encoding="utf-8"))
                 row["record"] = {

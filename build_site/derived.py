@@ -31,7 +31,7 @@ from common.formats.actor_onnx import FILE as ACTOR
 from common.stats import aggregate
 
 from .errors import Diagnostics
-from .sources import line_of
+from .sources import escapes, line_of
 
 WALKS_AT = 0.5
 """Metres: the chapter's definition of walking (walk.py's WALKS_AT), for mean
@@ -118,6 +118,14 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
     for i, rel in enumerate(paths):
         where = line_of(paths, i, line)
         path = artifacts.folder / rel
+        if Path(rel).is_absolute() or escapes(diags.root, path):
+            diags.error(
+                meta_path,
+                where,
+                "path-escapes",
+                f"seed_runs[{i}]: {rel} is outside the course",
+            )
+            continue
         if not path.is_file():
             diags.error(
                 meta_path,

@@ -9,6 +9,7 @@ lines (a diff), which are printed indented under the first.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,11 +41,13 @@ class Diagnostics:
     items: list[Diagnostic] = field(default_factory=list)
 
     def rel(self, path: Path | str) -> str:
-        p = Path(path)
-        try:
-            return p.resolve().relative_to(self.root.resolve()).as_posix()
-        except ValueError:
-            return p.as_posix()
+        """`path` relative to the root, by its name (a link in the course is named
+        where it is, not where it points), else as given."""
+        root = self.root.resolve()
+        for p in (Path(os.path.abspath(path)), Path(path).resolve()):
+            if p.is_relative_to(root):
+                return p.relative_to(root).as_posix()
+        return Path(path).as_posix()
 
     def error(self, path: Path | str, line: int, code: str, message: str) -> None:
         self.items.append(

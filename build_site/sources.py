@@ -91,6 +91,13 @@ _LineLoader.add_constructor(
 )
 
 
+def escapes(root: Path, path: Path) -> bool:
+    """True when `path`, its links followed, lies outside the course at `root`: a path
+    an author writes (or a link in the course) never makes the build read, and publish,
+    a file from elsewhere on the machine."""
+    return not path.resolve().is_relative_to(root.resolve())
+
+
 def read_text(path: Path, diags: Diagnostics) -> str | None:
     """The file as text with `\\n` line endings, or None (after an `encoding` error) if
     not UTF-8."""
