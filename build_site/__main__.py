@@ -80,8 +80,18 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         return _run(args)
-    except KeyboardInterrupt:
-        print("build_site: interrupted; site/ left as it was", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        left = getattr(e, "left", None)  # write.SwapInterrupted: stopped mid-cleanup
+        if left is None:
+            print("build_site: interrupted; site/ left as it was", file=sys.stderr)
+        else:
+            print(
+                "build_site: interrupted; "
+                + ", ".join(str(p) for p in left)
+                + " left partly deleted: the new site is in place, and the next "
+                "build removes what is left",
+                file=sys.stderr,
+            )
         return INTERRUPTED
 
 
@@ -108,9 +118,10 @@ def _run(args: argparse.Namespace) -> int:
         len(diags.items) - len(diags.errors(strict)),
     )
     if failed:
+        wrote = any(d.code == "write" for d in diags.items)  # it says what it wrote
         print(
-            f"{args.verb} failed: {n_err} error(s), {n_warn} warning(s); nothing was "
-            "written",
+            f"{args.verb} failed: {n_err} error(s), {n_warn} warning(s)"
+            + ("" if wrote else "; nothing was written"),
             file=sys.stderr,
         )
         return 1

@@ -5,7 +5,9 @@ in one Diagnostics. Only when nothing failed does `write_site` put the files int
 fresh sibling folder of site/ and swap it in with two renames (site/ -> old, new ->
 site/), so a reader or a crash sees the old site or the new one, and a failed build
 leaves the old one untouched. A folder that was not written by this builder (it lacks
-the marker file) is never replaced.
+the marker file) is never replaced. When the old site cannot be removed after the swap
+(an immutable file, Ctrl-C), the message says that the new one is in and what is left,
+and the next build removes it.
 """
 
 from __future__ import annotations
@@ -201,19 +203,60 @@ def _copy_runtimes(assets: Path) -> None:
     vendor.copy_into(assets)
 
 
+class OldSiteLeft(Exception):
+    """The new site is in place, but a replaced one (this build's or a failed build's)
+    could not be removed; the next build tries again."""
+
+    def __init__(self, left: list[Path], cause: BaseException):
+        super().__init__(left, cause)
+        self.left, self.cause = left, cause
+
+
+class SwapInterrupted(KeyboardInterrupt):
+    """Ctrl-C while the replaced site was being removed: the new one is in place."""
+
+    def __init__(self, left: list[Path]):
+        super().__init__(left)
+        self.left = left
+
+
 def _swap(new: Path, site_dir: Path) -> None:
+    """Rename the new site in; then remove the old one and whatever replaced sites a
+    failed or interrupted build left beside it (they carry this builder's names)."""
+    leftovers = _leftovers(site_dir, keep=new)
     if not site_dir.exists():
         os.rename(new, site_dir)
-        return
-    old = Path(tempfile.mkdtemp(prefix=f".{site_dir.name}.old-", dir=site_dir.parent))
-    os.rmdir(old)
-    os.rename(site_dir, old)
+    else:
+        old = Path(
+            tempfile.mkdtemp(prefix=f".{site_dir.name}.old-", dir=site_dir.parent)
+        )
+        os.rmdir(old)
+        os.rename(site_dir, old)
+        try:
+            os.rename(new, site_dir)
+        except BaseException:
+            os.rename(old, site_dir)  # put the previous site back
+            raise
+        leftovers.insert(0, old)
     try:
-        os.rename(new, site_dir)
-    except BaseException:
-        os.rename(old, site_dir)  # put the previous site back
-        raise
-    _remove(old)
+        for folder in leftovers:
+            _remove(folder)
+    except KeyboardInterrupt:
+        raise SwapInterrupted([f for f in leftovers if f.exists()]) from None
+    except OSError as e:
+        raise OldSiteLeft([f for f in leftovers if f.exists()], e) from None
+
+
+def _leftovers(site_dir: Path, keep: Path) -> list[Path]:
+    """Folders named as `write_site` names its temporary ones (`.site.new-*`,
+    `.site.old-*`, from tempfile.mkdtemp) beside site_dir: what a build that failed or
+    was stopped mid-swap left."""
+    return sorted(
+        p
+        for kind in ("new", "old")
+        for p in site_dir.parent.glob(f".{site_dir.name}.{kind}-*")
+        if p.is_dir() and not p.is_symlink() and p != keep
+    )
 
 
 def _remove(folder: Path) -> None:
@@ -256,11 +299,23 @@ def build(root: Path, site_dir: Path, strict: bool) -> Diagnostics:
     if not diags.failed(strict):
         try:
             write_site(site, site_dir)
+        except OldSiteLeft as e:
+            diags.error(site_dir, 1, "write", left_behind(e.left, e.cause, diags))
         except Exception as e:  # noqa: BLE001 - a runtime fetch or a disk problem: report, keep the old site
             diags.error(
                 site_dir, 1, "write", f"{_describe(e)}; the previous site is untouched"
             )
     return diags
+
+
+def left_behind(left: list[Path], cause: BaseException, diags: Diagnostics) -> str:
+    """What a swap that could not clean up did: the new site is in; these are left."""
+    return (
+        "the new site is in place, but the replaced one could not be removed "
+        f"({type(cause).__name__}: {cause}): {', '.join(diags.rel(p) for p in left)} "
+        f"{'is' if len(left) == 1 else 'are'} left, partly deleted; the next build "
+        "removes it"
+    )
 
 
 def check(root: Path) -> Diagnostics:
