@@ -15,8 +15,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import write
-
 VERBS = {
     "build": "build site/ from course.yaml, the chapters and their artifacts (the "
     "default)",
@@ -60,11 +58,22 @@ def _parser() -> argparse.ArgumentParser:
         if verb == "serve":
             sub.add_argument(
                 "--port",
-                type=int,
+                type=_port,
                 default=8000,
                 help="the port on 127.0.0.1 (default 8000)",
             )
     return p
+
+
+def _port(text: str) -> int:
+    """A TCP port number, 0 to 65535 (0: any free port)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0 to 65535, got {text!r}")
+    return port
 
 
 def _with_verb(argv: list[str]) -> list[str]:
@@ -96,12 +105,18 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from . import write  # imported here: a Ctrl-C while it loads is a one-line stop
+
     root = args.root
     site_dir = getattr(args, "site_dir", None) or root / "site"
     if args.verb == "serve":
         from . import serve  # the HTTP server is only imported when serving
 
-        serve.serve(root, site_dir, args.port, args.strict)
+        try:
+            serve.serve(root, site_dir, args.port, args.strict)
+        except serve.ServeError as e:
+            print(f"serve: error: {e}", file=sys.stderr)
+            return 1
         return 0
     if args.verb == "lock":
         diags, written = write.lock(root)

@@ -53,12 +53,16 @@ class Evaluation:
 def evaluate_claim(expr: str, namespace: dict) -> Evaluation:
     """Evaluate `expr` over `namespace`; ClaimInvalid or ValueUnknown if it cannot
     be."""
-    try:
+    ev = _Evaluator(namespace)
+    try:  # Python's parser and this walker recurse: a claim nested deep runs out
         tree = ast.parse(expr.strip(), mode="eval")
+        value = ev.eval(tree.body, {})
     except SyntaxError as e:
         raise ClaimInvalid(f"not an expression: {e.msg}") from None
-    ev = _Evaluator(namespace)
-    value = ev.eval(tree.body, {})
+    except (RecursionError, MemoryError):
+        raise ClaimInvalid(
+            "nested too deeply to evaluate: write the claim with fewer levels"
+        ) from None
     return Evaluation(value, ev.seen)
 
 

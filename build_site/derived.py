@@ -28,6 +28,7 @@ import json
 from pathlib import Path
 
 from common.formats.actor_onnx import FILE as ACTOR
+from common.formats.episode import aggregate_problems, is_int
 from common.stats import aggregate
 
 from .errors import Diagnostics
@@ -137,6 +138,11 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
         record = _read_json(path, diags)
         if record is None:
             continue
+        problems = seed_record_problems(record)
+        if problems:
+            for message in problems:
+                diags.error(path, 1, "artifact-malformed", message)
+            continue
         if record.get("total_steps") != artifacts.run["total_steps"]:
             diags.error(
                 meta_path,
@@ -167,6 +173,23 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
             }
         )
     return entries if len(entries) == len(paths) else None
+
+
+def seed_record_problems(record) -> list[str]:
+    """What a seed's run record must hold for the seeds table and claims: the fields
+    seed_entries reads, each of its type (a seed record need not carry the reference
+    run's hero or snapshots)."""
+    if not isinstance(record, dict):
+        return [f"a run record is a JSON object, got {type(record).__name__}"]
+    out = [
+        f"{key} must be an integer, got {record.get(key)!r}"
+        for key in ("seed", "total_steps")
+        if not is_int(record.get(key))
+    ]
+    step = record.get("gait_emergence_step", "absent")
+    if not (step is None or is_int(step)):
+        out.append(f"gait_emergence_step must be an integer or null, got {step!r}")
+    return out + aggregate_problems("final", record.get("final"))
 
 
 def _read_json(path: Path, diags: Diagnostics):

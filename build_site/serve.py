@@ -55,6 +55,11 @@ def _rebuild(root: Path, site_dir: Path, strict: bool) -> bool:
     return ok
 
 
+class ServeError(Exception):
+    """The server cannot start (its port is taken); the message says so in one
+    line."""
+
+
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
     def log_message(self, format, *args):  # noqa: A002 - the stdlib's signature
         pass
@@ -70,9 +75,15 @@ def serve(
     """Serve until interrupted (or until `stop` is set, for tests)."""
     root = root.resolve()
     site_dir = site_dir.resolve()
-    _rebuild(root, site_dir, strict)
     handler = functools.partial(_QuietHandler, directory=str(site_dir))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
+    try:  # before the build: a port in use is said at once
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
+    except OSError as e:
+        raise ServeError(
+            f"cannot listen on 127.0.0.1:{port}: {e.strerror or e}; "
+            "choose another --port"
+        ) from None
+    _rebuild(root, site_dir, strict)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     print(

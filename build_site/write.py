@@ -36,6 +36,9 @@ from .regions import lock_text
 PACKAGE = Path(__file__).parent
 TEMPLATES = PACKAGE / "templates"
 STATIC = PACKAGE / "static"
+LOCK_CODES = ("lock-stale", "lock-missing", "lock-orphan", "lock-malformed")
+"""The problems `lock` is there to fix: it re-pins despite them, and refuses for any
+other."""
 MARKER = ".zero2robot-site"
 """Written into every site this builder makes; a folder without it is not ours to
 replace."""
@@ -329,18 +332,16 @@ def lock(root: Path) -> tuple[Diagnostics, list[Path]]:
 
     Refuses (writing nothing) while the course has problems other than the lock's
     own."""
-    root = root.resolve()
-    diags = Diagnostics(root)
-    course = load_course(root, diags)
-    if course is None:
+    found, course, _ = gather(root, cache_writable=False)
+    other = [d for d in found.items if d.code not in LOCK_CODES]
+    diags = Diagnostics(found.root, other)
+    if course is None or diags.failed():
         return diags, []
     jinja = make_jinja()
     pending = [
-        (ch, lock_text(shown_regions(course, ch, diags, jinja)))
+        (ch, lock_text(shown_regions(course, ch, Diagnostics(found.root), jinja)))
         for ch in course.chapters
     ]
-    if diags.failed():
-        return diags, []
     written = []
     for ch, text in pending:
         if ch.lock_text != text:
