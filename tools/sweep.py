@@ -254,10 +254,24 @@ def load_spec(path: Path) -> Spec:
     """Read a sweep file; a bad one raises `path:line: error[code]: message`."""
     from build_site.errors import Diagnostic
 
-    text = path.read_text(encoding="utf-8")
-
     def fail(line: int, code: str, message: str) -> SpecError:
         return SpecError(Diagnostic(str(path), line, "error", code, message).format())
+
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise fail(
+            1, "sweep-file", f"cannot read the sweep file: {e.strerror}"
+        ) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise fail(
+            data.count(b"\n", 0, e.start) + 1,
+            "sweep-encoding",
+            f"not UTF-8: byte 0x{data[e.start]:02x} at offset {e.start}; save the "
+            "file as UTF-8",
+        ) from None
 
     try:
         node = yaml.compose(text)
@@ -275,7 +289,7 @@ def load_spec(path: Path) -> Spec:
     for key in data:
         if key not in SPEC_KEYS:
             raise fail(
-                lines[key],
+                lines.get(str(key), 1),
                 "sweep-key",
                 f"unknown key '{key}' (a sweep file has {', '.join(SPEC_KEYS)})",
             )
@@ -296,6 +310,15 @@ def load_spec(path: Path) -> Spec:
         raise fail(
             lines["grid"], "sweep-grid", "grid maps each flag to a list of values"
         )
+    for key, flags in (("set", fixed), ("grid", grid)):
+        for flag in flags:
+            if not isinstance(flag, str):
+                raise fail(
+                    lines[key],
+                    f"sweep-{key}",
+                    f"{key} has the key {flag!r}: a key is a walk.py flag's name, "
+                    "e.g. total_steps",
+                )
     out = data.get("out", OUT_TEMPLATE)
     if not isinstance(out, str):
         raise fail(
