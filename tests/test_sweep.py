@@ -4,6 +4,7 @@ commands run alone, artifact by artifact."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 import shutil
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from common.formats.run_record import HASHED_ARTIFACTS
 from tools import sweep
 
 REPO = Path(__file__).resolve().parents[1]
@@ -318,7 +320,16 @@ def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
     configs, code = sweep.check_flags(runs, walk), walk.file_hashes()
     for run, made_with in zip(runs, (code, {**code, sweep.WALK: "0" * 64})):
         run.out_dir.mkdir(parents=True)
-        record = {"args": configs[run.name], "sha256": made_with}
+        named = {name: "" for name in HASHED_ARTIFACTS}
+        for name in named:  # the files a finished run has, each as its record says
+            (run.out_dir / name).write_bytes(name.encode())
+            named[name] = hashlib.sha256(name.encode()).hexdigest()
+        record = {
+            "args": configs[run.name],
+            "sha256": made_with,
+            "artifact_sha256": named,
+            "snapshots": [],
+        }
         (run.out_dir / "run.json").write_text(json.dumps(record), encoding="utf-8")
     prepared = sweep.prepare(runs, resume=True)
     assert list(prepared.reused) == [runs[0].name]

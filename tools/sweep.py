@@ -44,7 +44,8 @@ Ctrl-C (or SIGTERM) forwards SIGINT to every running walk.py, which writes its
 checkpoint and exits; no new run starts, and the sweep prints how to go on: the same
 command plus `--resume`, which passes `--resume` to each run that has a checkpoint,
 reuses each finished one (a run.json with the same flags, made by today's walk.py and
-env) and starts the rest afresh.
+env, whose every recorded artifact is there with its recorded sha256) and starts the
+rest afresh.
 A second Ctrl-C kills.
 
 `--ray-address auto|host:port` sends the same commands to an existing Ray cluster
@@ -114,6 +115,7 @@ sys.path.insert(
 )  # run as a plain script from a checkout, no install needed
 
 from common.atomic import atomic_write_bytes  # noqa: E402
+from common.formats.run_record import HASHED_ARTIFACTS  # noqa: E402
 
 
 class SpecError(Exception):
@@ -376,26 +378,51 @@ def check_flags(runs: list[Run], walk) -> dict[str, dict]:
     return configs
 
 
-def finished_with_same_flags(run: Run, config: dict) -> bool:
-    """--resume reuses a run whose run.json records the same training, threads aside."""
+def finished_record(run: Run) -> tuple[dict | None, str | None]:
+    """(the run record of a finished run, None), or (None, why the out dir's run.json
+    does not show one; None when there is none, or a checkpoint says it is still
+    going). Finished means every file the record lists by sha256 (artifact_sha256 and
+    each snapshot's pair) is there with that sha256: a run.json alone proves
+    nothing."""
     record_path = run.out_dir / "run.json"
     if not record_path.exists() or (run.out_dir / "checkpoint.pt").exists():
-        return False
-    args = json.loads(record_path.read_text(encoding="utf-8")).get("args", {})
+        return None, None
+    try:
+        record = json.loads(record_path.read_text(encoding="utf-8"))
+        named = {f: record["artifact_sha256"][f] for f in HASHED_ARTIFACTS}
+        for snap in record["snapshots"]:
+            named.update({snap[k]: snap["sha256"][k] for k in ("onnx", "rollout")})
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        return None, f"its run.json is not a readable run record ({type(e).__name__})"
+    bad = sorted(
+        rel
+        for rel, digest in named.items()
+        if not (run.out_dir / rel).is_file()
+        or _sha((run.out_dir / rel).read_bytes()) != digest
+    )
+    if bad:
+        return None, (
+            f"its run.json lists {', '.join(bad)}, missing or changed since the run"
+        )
+    return record, None
+
+
+def same_flags(run: Run, record: dict, config: dict) -> None:
+    """A finished run is reused only for the same training, threads aside; one made
+    with other flags is in the way."""
+    args = record.get("args", {})
     ignore = {"threads", "resume"}
     differ = {k for k in config if k not in ignore and args.get(k) != config[k]}
     if differ:
         raise SpecError(
-            f"{record_path}: a finished run with other flags ("
+            f"{run.out_dir / 'run.json'}: a finished run with other flags ("
             f"{', '.join(sorted(differ))}); remove it or choose another name"
         )
-    return True
 
 
-def changed_code(run: Run, code: dict[str, str]) -> list[str]:
+def changed_code(record: dict, code: dict[str, str]) -> list[str]:
     """The files of walk.py and its env whose sha256 differs from what the finished
     run's record says it was made with: results of other code are not reused."""
-    record = json.loads((run.out_dir / "run.json").read_text(encoding="utf-8"))
     made_with = record.get("sha256", {})
     return sorted(
         f for f in code.keys() | made_with.keys() if made_with.get(f) != code.get(f)
@@ -710,6 +737,8 @@ class Prepared:
     ray: object = None
     stale: dict[str, list[str]] = field(default_factory=dict)
     """Finished runs trained again: their record names other code (these files)."""
+    unfinished: dict[str, str] = field(default_factory=dict)
+    """Runs with a run.json that shows no finished run, trained again: why not."""
 
     def plan_text(self) -> str:
         n = len(self.todo) + len(self.reused)
@@ -727,11 +756,34 @@ class Prepared:
                     for name, files in self.stale.items()
                 ),
                 *(
+                    f"  {name}: not finished: {why}; training it again"
+                    for name, why in self.unfinished.items()
+                ),
+                *(
                     "  python " + " ".join(run.argv(self.threads, resume))
                     for run, resume in self.todo
                 ),
             ]
         )
+
+
+def check_distinct(runs: list[Run]) -> None:
+    """No two runs share a name or an out dir; out dirs are compared resolved, so
+    `runs/x/../same` and `runs/same` are one folder, and two runs in it would mix
+    their files."""
+    names, outs = set(), {}
+    for run in runs:
+        if run.name in names:
+            raise SpecError(f"two runs are named {run.name}: give them other names")
+        names.add(run.name)
+        out = run.out_dir.resolve()
+        if out in outs:
+            shown = out.relative_to(REPO) if out.is_relative_to(REPO) else out
+            raise SpecError(
+                f"runs {outs[out]} and {run.name} would both write to {shown}: give "
+                "each run its own out dir"
+            )
+        outs[out] = run.name
 
 
 def prepare(
@@ -742,24 +794,27 @@ def prepare(
     resume: bool = False,
 ) -> Prepared:
     """Check every run's flags, sort out what --resume reuses, and size the plan."""
-    names = [r.name for r in runs]
-    if len(set(names)) != len(names) or len({r.out_dir for r in runs}) != len(runs):
-        raise SpecError("two runs share a name or an out dir")
+    check_distinct(runs)
     walk = load_walk()
     configs, code = check_flags(runs, walk), walk.file_hashes()
-    todo, reused, stale = [], {}, {}
+    todo, reused, stale, unfinished = [], {}, {}, {}
     for run in runs:
-        if resume and finished_with_same_flags(run, configs[run.name]):
-            changed = changed_code(run, code)
+        record, why = finished_record(run) if resume else (None, None)
+        if record is not None:
+            same_flags(run, record, configs[run.name])
+            changed = changed_code(record, code)
             if not changed:
                 reused[run.name] = Result(run, (), 0, 0.0, reused=True)
                 continue
             stale[run.name] = changed
+        elif why is not None:
+            unfinished[run.name] = why
         todo.append((run, resume and (run.out_dir / "checkpoint.pt").exists()))
     if ray_address is None:
         cores = cpu_cores()
         jobs, threads = plan(len(todo), cores, jobs, threads)
-        return Prepared(todo, reused, jobs, threads, f"{cores} cores here", stale=stale)
+        where = f"{cores} cores here"
+        return Prepared(todo, reused, jobs, threads, where, None, stale, unfinished)
     ray, cores, largest = ray_connect(ray_address)
     jobs, threads = plan(len(todo), cores, jobs, threads)
     threads = min(threads, max(largest, 1))  # a task no node can hold would never start
@@ -771,6 +826,7 @@ def prepare(
         f"Ray at {ray_address}: {cores} CPUs, largest node {largest}",
         ray,
         stale,
+        unfinished,
     )
 
 
