@@ -14,7 +14,10 @@ measured for every training seed's actor, each into its own run folder.
 
 Writes <artifacts>/robustness.json for each folder (format zero2robot-robustness/1,
 docs/artifacts.md). The file records the sha256 of the actor and of the env it measured,
-so the site's build says it is stale when either changes.
+so the site's build says it is stale when either changes. Every folder is checked
+before any is measured: its run.json must read as a run record, and its actor must be
+the file that record names by sha256 (a grid of another actor would be dated by the
+wrong run).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -39,6 +43,7 @@ from common.envs.quadruped.baselines import make_trot  # noqa: E402
 from common.envs.quadruped.evaluate import evaluate_many  # noqa: E402
 from common.formats.actor_onnx import FILE as ACTOR  # noqa: E402
 from common.formats.robustness import FILE, FORMAT  # noqa: E402
+from common.formats.run_record import validate as validate_record  # noqa: E402
 from common.onnx_policy import onnx_policy  # noqa: E402
 from common.stats import describe  # noqa: E402
 
@@ -127,15 +132,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--at_step", type=int, default=100, help="control step of the shove")
     a = p.parse_args(argv)
+    scales = [*a.mass_scales, *a.shove_scales]
     if (
         a.episodes < 1
         or a.at_step < 0
+        or not all(math.isfinite(x) for x in scales)
         or min(a.mass_scales) <= 0
         or min(a.shove_scales) < 0
     ):
         p.error(
-            "--episodes must be at least 1, --at_step at least 0, mass scales > 0 and "
-            "shove scales >= 0"
+            "--episodes must be at least 1, --at_step at least 0, mass scales finite "
+            "and > 0, shove scales finite and >= 0"
         )
     argv_used = sys.argv[1:] if argv is None else argv
     folders = (
@@ -150,15 +157,47 @@ def main(argv: list[str] | None = None) -> int:
                     f"{path} is missing: train first "
                     "(python chapters/ch2.5_walk/walk.py)"
                 )
-    for folder in folders:
-        measure_folder(folder, a, argv_used)
+    try:
+        records = [run_record(folder) for folder in folders]  # all, before measuring
+    except NotTheRun as e:
+        p.error(str(e))
+    for folder, record in zip(folders, records, strict=True):
+        measure_folder(folder, record, a, argv_used)
     return 0
 
 
-def measure_folder(folder: Path, a: argparse.Namespace, argv_used: list[str]) -> None:
+class NotTheRun(Exception):
+    """A folder whose run record is unreadable, or whose actor is not the one it
+    records: a grid measured on it would be dated by a file it never measured."""
+
+
+def run_record(folder: Path) -> dict:
+    """The folder's run.json, checked against its format, with walk_actor.onnx the
+    file the record names by sha256 (which also turns away an actor of another size
+    or a truncated one before onnxruntime reads it)."""
+    path = folder / "run.json"
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise NotTheRun(f"{path}: not a readable run record ({e})") from None
+    problems = validate_record(record)
+    if problems:
+        raise NotTheRun(f"{path}: not a run record: {problems[0]}")
+    actor = hashlib.sha256((folder / ACTOR).read_bytes()).hexdigest()
+    recorded = record["artifact_sha256"][ACTOR]
+    if actor != recorded:
+        raise NotTheRun(
+            f"{folder / ACTOR} is not the actor {path} records (sha256 {actor[:12]}, "
+            f"recorded {recorded[:12]}): restore that run's actor or retrain"
+        )
+    return record
+
+
+def measure_folder(
+    folder: Path, record: dict, a: argparse.Namespace, argv_used: list[str]
+) -> None:
     """One run's actor and the trot over the grid, into <folder>/robustness.json."""
     onnx_path = folder / ACTOR
-    record = json.loads((folder / "run.json").read_text(encoding="utf-8"))
     eval_seed = (
         record["evaluation"]["eval_seed"] if a.eval_seed is None else a.eval_seed
     )
