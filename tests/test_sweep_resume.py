@@ -93,14 +93,26 @@ def test_resume_retrains_a_run_whose_recorded_files_are_gone(finished):
     ) in plan
 
 
-def test_resume_over_a_truncated_run_json_trains_it_again(finished):
+@pytest.mark.parametrize(
+    "change,why",
+    [
+        (lambda text: text[:40], "JSONDecodeError"),
+        (lambda text: "[]", "TypeError"),
+        (
+            lambda text: json.dumps({**json.loads(text), "args": []}),
+            "no args or sha256",
+        ),
+    ],
+    ids=["truncated", "a-list", "args-a-list"],
+)
+def test_resume_over_an_unreadable_run_json_trains_it_again(finished, change, why):
     record = finished[0].out_dir / "run.json"
-    record.write_text(record.read_text()[:40])
+    record.write_text(change(record.read_text()))
     prepared = sweep.prepare(finished, resume=True)
     assert (finished[0], False) in prepared.todo
     assert (
         "  t/seed0: not finished: its run.json is not a readable run record "
-        "(JSONDecodeError); training it again"
+        f"({why}); training it again"
     ) in prepared.plan_text().splitlines()
 
 

@@ -394,6 +394,8 @@ def finished_record(run: Run) -> tuple[dict | None, str | None]:
             named.update({snap[k]: snap["sha256"][k] for k in ("onnx", "rollout")})
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
         return None, f"its run.json is not a readable run record ({type(e).__name__})"
+    if not all(isinstance(record.get(k), dict) for k in ("args", "sha256")):
+        return None, "its run.json is not a readable run record (no args or sha256)"
     bad = sorted(
         rel
         for rel, digest in named.items()
@@ -410,7 +412,7 @@ def finished_record(run: Run) -> tuple[dict | None, str | None]:
 def same_flags(run: Run, record: dict, config: dict) -> None:
     """A finished run is reused only for the same training, threads aside; one made
     with other flags is in the way."""
-    args = record.get("args", {})
+    args = record["args"]
     ignore = {"threads", "resume"}
     differ = {k for k in config if k not in ignore and args.get(k) != config[k]}
     if differ:
@@ -423,7 +425,7 @@ def same_flags(run: Run, record: dict, config: dict) -> None:
 def changed_code(record: dict, code: dict[str, str]) -> list[str]:
     """The files of walk.py and its env whose sha256 differs from what the finished
     run's record says it was made with: results of other code are not reused."""
-    made_with = record.get("sha256", {})
+    made_with = record["sha256"]
     return sorted(
         f for f in code.keys() | made_with.keys() if made_with.get(f) != code.get(f)
     )
