@@ -226,7 +226,7 @@ class SwapInterrupted(KeyboardInterrupt):
 def _swap(new: Path, site_dir: Path) -> None:
     """Rename the new site in; then remove the old one and whatever replaced sites a
     failed or interrupted build left beside it (they carry this builder's names)."""
-    leftovers = _leftovers(site_dir, keep=new)
+    leftovers = _leftovers(site_dir)
     if not site_dir.exists():
         os.rename(new, site_dir)
     else:
@@ -250,15 +250,15 @@ def _swap(new: Path, site_dir: Path) -> None:
         raise OldSiteLeft([f for f in leftovers if f.exists()], e) from None
 
 
-def _leftovers(site_dir: Path, keep: Path) -> list[Path]:
-    """Folders named as `write_site` names its temporary ones (`.site.new-*`,
-    `.site.old-*`, from tempfile.mkdtemp) beside site_dir: what a build that failed or
-    was stopped mid-swap left."""
+def _leftovers(site_dir: Path) -> list[Path]:
+    """Folders named as `_swap` names a replaced site (`.site.old-*`, from
+    tempfile.mkdtemp) beside site_dir: what a build whose cleanup failed or was stopped
+    left. (A `.site.new-*` folder is removed by the build that wrote it, or is being
+    written by another build right now: it is left alone.)"""
     return sorted(
         p
-        for kind in ("new", "old")
-        for p in site_dir.parent.glob(f".{site_dir.name}.{kind}-*")
-        if p.is_dir() and not p.is_symlink() and p != keep
+        for p in site_dir.parent.glob(f".{site_dir.name}.old-*")
+        if p.is_dir() and not p.is_symlink()
     )
 
 
