@@ -260,18 +260,18 @@ def load_spec(path: Path) -> Spec:
         return SpecError(Diagnostic(str(path), line, "error", code, message).format())
 
     try:
-        data = path.read_bytes()
+        raw = path.read_bytes()
     except OSError as e:
         raise fail(
             1, "sweep-file", f"cannot read the sweep file: {e.strerror}"
         ) from None
     try:
-        text = data.decode("utf-8")
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise fail(
-            data.count(b"\n", 0, e.start) + 1,
+            raw.count(b"\n", 0, e.start) + 1,
             "sweep-encoding",
-            f"not UTF-8: byte 0x{data[e.start]:02x} at offset {e.start}; save the "
+            f"not UTF-8: byte 0x{raw[e.start]:02x} at offset {e.start}; save the "
             "file as UTF-8",
         ) from None
 
