@@ -316,8 +316,8 @@ def left_behind(left: list[Path], cause: BaseException, diags: Diagnostics) -> s
     return (
         "the new site is in place, but the replaced one could not be removed "
         f"({type(cause).__name__}: {cause}): {', '.join(diags.rel(p) for p in left)} "
-        f"{'is' if len(left) == 1 else 'are'} left, partly deleted; the next build "
-        "removes it"
+        f"{'is' if len(left) == 1 else 'are'} left, partly deleted; once it can be "
+        "deleted (chattr -i, chmod -R u+w) the next build removes it"
     )
 
 

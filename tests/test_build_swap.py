@@ -38,7 +38,8 @@ def test_a_swap_that_cannot_remove_the_old_site_says_so(course, monkeypatch, cap
     assert (
         "site:1: error[write]: the new site is in place, but the replaced one could "
         "not be removed (PermissionError: [Errno 1] Operation not permitted): "
-        f"{old.name} is left, partly deleted; the next build removes it"
+        f"{old.name} is left, partly deleted; once it can be deleted (chattr -i, "
+        "chmod -R u+w) the next build removes it"
     ) in err
     assert err.rstrip().endswith("build failed: 1 error(s), 0 warning(s)")
     assert "untouched" not in err and "nothing was written" not in err
