@@ -265,6 +265,25 @@ def test_bad_action_raises_and_leaves_state_untouched(env, action, message):
     assert info["step"] == 6
 
 
+@pytest.mark.parametrize(
+    "seed,error,message",
+    [
+        (-1, ValueError, "reset: seed must be an integer >= 0, got -1"),
+        (1.5, TypeError, r"reset: seed must be an integer >= 0, got 1\.5 \(float\)"),
+        ("3", TypeError, r"reset: seed must be an integer >= 0, got '3' \(str\)"),
+        (True, TypeError, r"reset: seed must be an integer >= 0, got True \(bool\)"),
+    ],
+)
+def test_a_bad_reset_seed_is_named_with_its_valid_range(env, seed, error, message):
+    with pytest.raises(error, match=f"^{message}$"):
+        env.reset(seed)
+
+
+def test_a_large_or_numpy_integer_seed_still_resets(env):
+    assert np.array_equal(env.reset(np.int64(7)), QuadrupedEnv().reset(7))
+    assert np.all(np.isfinite(env.reset(2**80)))
+
+
 def test_actions_outside_the_box_are_clipped():
     big = np.array([5.0, -3.0, 1.0, -1.0, 2.0, -9.0, 0.5, 100.0])
     a = run_actions(QuadrupedEnv(), 0, [big] * 20)

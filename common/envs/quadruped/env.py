@@ -8,6 +8,8 @@ so the browser's live player can build the same numbers from the same state.
 
 from __future__ import annotations
 
+import numbers
+
 import mujoco
 import numpy as np
 
@@ -100,7 +102,15 @@ class QuadrupedEnv:
     # -- the episode -------------------------------------------------------------------
     def reset(self, seed: int) -> np.ndarray:
         """Start an episode in the crouch, each joint jittered by a seeded ±RESET_JITTER
-        rad."""
+        rad. `seed` is an integer >= 0 (numpy's Generator takes no other), checked
+        here so that a bad one is reported by its name, not by numpy's internals."""
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+            raise TypeError(
+                f"reset: seed must be an integer >= 0, got {seed!r} "
+                f"({type(seed).__name__})"
+            )
+        if seed < 0:
+            raise ValueError(f"reset: seed must be an integer >= 0, got {seed}")
         rng = np.random.default_rng(seed)
         mujoco.mj_resetData(self.model, self.data)
         d = self.data
