@@ -15,8 +15,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import write
-
 VERBS = {
     "build": "build site/ from course.yaml, the chapters and their artifacts (the "
     "default)",
@@ -60,11 +58,22 @@ def _parser() -> argparse.ArgumentParser:
         if verb == "serve":
             sub.add_argument(
                 "--port",
-                type=int,
+                type=_port,
                 default=8000,
                 help="the port on 127.0.0.1 (default 8000)",
             )
     return p
+
+
+def _port(text: str) -> int:
+    """A TCP port number, 0 to 65535 (0: any free port)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0 to 65535, got {text!r}")
+    return port
 
 
 def _with_verb(argv: list[str]) -> list[str]:
@@ -80,18 +89,34 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         return _run(args)
-    except KeyboardInterrupt:
-        print("build_site: interrupted; site/ left as it was", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        left = getattr(e, "left", None)  # write.SwapInterrupted: stopped mid-cleanup
+        if left is None:
+            print("build_site: interrupted; site/ left as it was", file=sys.stderr)
+        else:
+            print(
+                "build_site: interrupted; "
+                + ", ".join(str(p) for p in left)
+                + " left partly deleted: the new site is in place, and the next "
+                "build removes what is left",
+                file=sys.stderr,
+            )
         return INTERRUPTED
 
 
 def _run(args: argparse.Namespace) -> int:
+    from . import write  # imported here: a Ctrl-C while it loads is a one-line stop
+
     root = args.root
     site_dir = getattr(args, "site_dir", None) or root / "site"
     if args.verb == "serve":
         from . import serve  # the HTTP server is only imported when serving
 
-        serve.serve(root, site_dir, args.port, args.strict)
+        try:
+            serve.serve(root, site_dir, args.port, args.strict)
+        except serve.ServeError as e:
+            print(f"serve: error: {e}", file=sys.stderr)
+            return 1
         return 0
     if args.verb == "lock":
         diags, written = write.lock(root)
@@ -108,9 +133,10 @@ def _run(args: argparse.Namespace) -> int:
         len(diags.items) - len(diags.errors(strict)),
     )
     if failed:
+        wrote = any(d.code == "write" for d in diags.items)  # it says what it wrote
         print(
-            f"{args.verb} failed: {n_err} error(s), {n_warn} warning(s); nothing was "
-            "written",
+            f"{args.verb} failed: {n_err} error(s), {n_warn} warning(s)"
+            + ("" if wrote else "; nothing was written"),
             file=sys.stderr,
         )
         return 1

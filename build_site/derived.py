@@ -28,10 +28,11 @@ import json
 from pathlib import Path
 
 from common.formats.actor_onnx import FILE as ACTOR
+from common.formats.episode import aggregate_problems, is_int
 from common.stats import aggregate
 
 from .errors import Diagnostics
-from .sources import line_of
+from .sources import escapes, line_of
 
 WALKS_AT = 0.5
 """Metres: the chapter's definition of walking (walk.py's WALKS_AT), for mean
@@ -118,6 +119,14 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
     for i, rel in enumerate(paths):
         where = line_of(paths, i, line)
         path = artifacts.folder / rel
+        if Path(rel).is_absolute() or escapes(diags.root, path):
+            diags.error(
+                meta_path,
+                where,
+                "path-escapes",
+                f"seed_runs[{i}]: {rel} is outside the course",
+            )
+            continue
         if not path.is_file():
             diags.error(
                 meta_path,
@@ -128,6 +137,11 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
             continue
         record = _read_json(path, diags)
         if record is None:
+            continue
+        problems = seed_record_problems(record)
+        if problems:
+            for message in problems:
+                diags.error(path, 1, "artifact-malformed", message)
             continue
         if record.get("total_steps") != artifacts.run["total_steps"]:
             diags.error(
@@ -159,6 +173,23 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
             }
         )
     return entries if len(entries) == len(paths) else None
+
+
+def seed_record_problems(record) -> list[str]:
+    """What a seed's run record must hold for the seeds table and claims: the fields
+    seed_entries reads, each of its type (a seed record need not carry the reference
+    run's hero or snapshots)."""
+    if not isinstance(record, dict):
+        return [f"a run record is a JSON object, got {type(record).__name__}"]
+    out = [
+        f"{key} must be an integer, got {record.get(key)!r}"
+        for key in ("seed", "total_steps")
+        if not is_int(record.get(key))
+    ]
+    step = record.get("gait_emergence_step", "absent")
+    if not (step is None or is_int(step)):
+        out.append(f"gait_emergence_step must be an integer or null, got {step!r}")
+    return out + aggregate_problems("final", record.get("final"))
 
 
 def _read_json(path: Path, diags: Diagnostics):
