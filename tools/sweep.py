@@ -116,6 +116,7 @@ sys.path.insert(
 
 from common.atomic import atomic_write_bytes  # noqa: E402
 from common.formats.run_record import HASHED_ARTIFACTS  # noqa: E402
+from common.run_folder import CHECKPOINT, MARKER, STAGE  # noqa: E402
 
 
 class SpecError(Exception):
@@ -551,6 +552,16 @@ def out_files(out_dir: Path) -> dict[str, bytes]:
     }
 
 
+def resume_files(out_dir: Path) -> dict[str, bytes]:
+    """What a resumed run needs of its folder, wherever it runs: the checkpoint, the
+    folder's marker and the stage of snapshots the checkpoint vouches for."""
+    return {
+        rel: data
+        for rel, data in out_files(out_dir).items()
+        if rel in (CHECKPOINT, MARKER) or rel.startswith(f"{STAGE}/")
+    }
+
+
 def write_changed(out_dir: Path, files: dict[str, bytes]) -> None:
     """Write the files that differ from what is here (on a shared filesystem: none)."""
     for rel, data in files.items():
@@ -696,8 +707,7 @@ def run_ray(
             while pending and len(running) < jobs and not stopper.stopped:
                 run, resume = pending.popleft()
                 argv = run.argv(threads, resume)
-                ckpt = run.out_dir / "checkpoint.pt"
-                files_in = {"checkpoint.pt": ckpt.read_bytes()} if resume else {}
+                files_in = resume_files(run.out_dir) if resume else {}
                 ref = task.remote(argv, str(REPO), run.out, files_in, flag)
                 running[ref] = (run, argv)
             done, _ = ray.wait(list(running), num_returns=1, timeout=0.5)
