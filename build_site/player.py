@@ -309,6 +309,8 @@ def player_context(
         "final": final,
         "snapshots": shown,
         "mujoco": runtimes[vendor.MUJOCO_CLASSIC],
+        "mujoco_wasm": runtimes[vendor.MUJOCO_WASM],
+        "mujoco_wasm_file": runtimes[vendor.MUJOCO_WASM_FILE],
         "ort": runtimes["ort.wasm.min.js"],
         "ort_loader": runtimes["ort-wasm-simd-threaded.mjs"],
         "ort_wasm": runtimes["ort-wasm-simd-threaded.wasm"],

@@ -7,14 +7,22 @@ tarball by name and version, checks its sha512 against the pin below (the regist
 `.cache/vendor/<name>@<version>/`. Next to them it generates the classic-script variants
 that pages opened from `file://` need (Chromium blocks ES modules and `fetch` there):
 
-- `mujoco_wasm.classic.js`: mujoco-js's ES module (its wasm already inline as base64),
-  rewritten to assign `window.loadMujoco` instead of `export default`, and to read its
-  own URL from `document.currentScript` instead of `import.meta.url`. Works over http
-  too, so it is the only MuJoCo file the site ships.
+- `mujoco.classic.js`: MuJoCo's own single-threaded ES module (`@mujoco/mujoco`, the
+  package's default export; the threaded `./mt` build would need cross-origin
+  isolation), rewritten to assign `window.loadMujoco` instead of `export default`, and
+  to read its own URL from `document.currentScript` instead of `import.meta.url`. Works
+  over http too, so it is the only MuJoCo script the site ships; over http it fetches
+  the stock `mujoco.wasm` (streaming compilation, Chromium's code cache).
+- `mujoco-wasm-file.js`: `mujoco.wasm` as base64 in a classic script that assigns
+  `window.Z2R_MUJOCO_WASM`, for `file://`, where the player hands the bytes to MuJoCo's
+  loader as its `wasmBinary` option.
 - `ort-wasm-file.js`: onnxruntime-web's wasm loader (`.mjs` text) and wasm bytes
   (base64) as one classic script that assigns `window.Z2R_ORT_FILE`; the player hands
   them to onnxruntime as a `blob:` URL and `ort.env.wasm.wasmBinary`. Over http the
   stock files are used instead (smaller: no base64).
+
+The MuJoCo version is written once, in pyproject.toml (`mujoco==X`): the browser's
+`@mujoco/mujoco` is fetched at the same version, so Python and the page run one MuJoCo.
 
 `copy_into(assets_dir)` puts the shipped files under `<assets_dir>/vendor/`.
 
@@ -34,6 +42,7 @@ import os
 import shutil
 import sys
 import tarfile
+import tomllib
 import urllib.error
 import urllib.request
 from dataclasses import dataclass
@@ -75,19 +84,62 @@ class Package:
         return f"{self.name}@{self.version}"
 
     def tarball_url(self, registry: str) -> str:
-        return f"{registry.rstrip('/')}/{self.name}/-/{self.name}-{self.version}.tgz"
+        # a scoped package's tarball is named without its scope:
+        # @mujoco/mujoco -> @mujoco/mujoco/-/mujoco-4.1.0.tgz
+        base = self.name.rsplit("/", 1)[-1]
+        return f"{registry.rstrip('/')}/{self.name}/-/{base}-{self.version}.tgz"
 
 
-MUJOCO = Package(
-    name="mujoco-js",
-    version="0.0.7",
-    integrity="sha512-MXCudYo+QCncFEQVxDy9GjELOGRNKsSucKpHgz9hNeRSWXP01xhtZr5GNvY30Rvs/mtfV/jPb3uIsiYXPJ2V2g==",
-    files=("dist/mujoco_wasm.js",),
-)
+PYPROJECT = REPO_ROOT / "pyproject.toml"
+MUJOCO_NPM = "@mujoco/mujoco"
+MUJOCO_INTEGRITY = {
+    "4.1.0": (
+        "sha512-o24tXKVpfg/cxTam0mw5jijh8X76yz3HFaCWmrgdV+e1/7+Fd/09HD6QXlLssF0YHSg8JlEhcfUDDwjg5k3ZZA=="
+    ),
+}
+"""npm's `dist.integrity` of `@mujoco/mujoco` per MuJoCo version: a new version in
+pyproject.toml needs its hash here (`npm view @mujoco/mujoco@<version> dist.integrity`)
+before anything is fetched."""
+
+
+def mujoco_version(pyproject: Path = PYPROJECT) -> str:
+    """The one MuJoCo version of the project: pyproject.toml's `mujoco==X` pin, which
+    the Python side installs and the browser's `@mujoco/mujoco` is fetched at."""
+    deps = tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"][
+        "dependencies"
+    ]
+    pins = [d.split("==", 1)[1].strip() for d in deps if d.startswith("mujoco==")]
+    if len(pins) != 1:
+        raise VendorError(
+            f"{pyproject}: [project] dependencies must pin MuJoCo exactly once as "
+            f"`mujoco==X` (the browser runs the same version), found {len(pins)}"
+        )
+    return pins[0]
+
+
+def mujoco_package(pyproject: Path = PYPROJECT) -> Package:
+    """`@mujoco/mujoco` at pyproject.toml's MuJoCo version, with its pinned hash."""
+    version = mujoco_version(pyproject)
+    if version not in MUJOCO_INTEGRITY:
+        raise VendorError(
+            f"{pyproject} pins mujoco=={version}, but build_site/vendor.py "
+            f"MUJOCO_INTEGRITY has no hash for {MUJOCO_NPM}@{version}: add `npm view "
+            f"{MUJOCO_NPM}@{version} dist.integrity` there"
+        )
+    return Package(
+        name=MUJOCO_NPM,
+        version=version,
+        integrity=MUJOCO_INTEGRITY[version],
+        # the package root is the single-threaded build (no cross-origin isolation)
+        files=("mujoco.js", "mujoco.wasm"),
+    )
+
+
+MUJOCO = mujoco_package()
 ORT = Package(
     name="onnxruntime-web",
-    version="1.30.0",
-    integrity="sha512-q0y+JrrtukXSzsBWEMccVfqX25LRmosXHF+CaRJmg8pZClzcV7svNc4rKY3jL02Vb7QmRMDs1SigqR4CXAfKYQ==",
+    version="1.31.1",
+    integrity="sha512-5GeH+bWQ+HxM10z7erGlsWqryrwMbSvm/1tkIsKTT48g0fI19VXVVC435t4t7VsPdSQeS7NmuZPXrQ73k82URw==",
     # The wasm-only build: ort.min.js would pull a 28 MB wasm with WebGPU/WebNN support.
     files=(
         "dist/ort.wasm.min.js",
@@ -97,11 +149,13 @@ ORT = Package(
 )
 PACKAGES = (MUJOCO, ORT)
 
-MUJOCO_CLASSIC = "mujoco_wasm.classic.js"
+MUJOCO_CLASSIC = "mujoco.classic.js"
+MUJOCO_WASM = "mujoco.wasm"
+MUJOCO_WASM_FILE = "mujoco-wasm-file.js"
 ORT_FILE_SCRIPT = "ort-wasm-file.js"
 
 SHIPPED = {
-    MUJOCO.key: (MUJOCO_CLASSIC,),
+    MUJOCO.key: (MUJOCO_CLASSIC, MUJOCO_WASM, MUJOCO_WASM_FILE),
     ORT.key: (
         "ort.wasm.min.js",
         "ort-wasm-simd-threaded.mjs",
@@ -145,23 +199,23 @@ def _extract(pkg: Package, tarball: bytes) -> dict[str, bytes]:
 
 
 def mujoco_classic_script(module_text: str) -> str:
-    """mujoco-js's ES module as a classic script that sets `window.loadMujoco`.
+    """MuJoCo's ES module as a classic script that sets `window.loadMujoco`.
 
     Only two constructs make it a module: `export default loadMujoco;` and
-    `import.meta.url` (its own URL; used for Node's `createRequire` and as the base for
-    locating files, none of which the browser path needs since the wasm is inline)."""
+    `import.meta.url` (its own URL: Node's `createRequire`, and the base the wasm is
+    found from when no `locateFile` is given; the player passes `locateFile` over http
+    and `wasmBinary` from file://)."""
     export = "export default loadMujoco;"
     if module_text.count(export) != 1 or "import.meta.url" not in module_text:
         raise VendorError(
-            f"{MUJOCO.key}: dist/mujoco_wasm.js no longer has the shape this wrapper "
-            "expects "
+            f"{MUJOCO.key}: mujoco.js no longer has the shape this wrapper expects "
             f"(one `{export}` and `import.meta.url`); update build_site/vendor.py"
         )
     body = module_text.replace(export, "window.loadMujoco = loadMujoco;").replace(
         "import.meta.url", "__z2rScriptUrl"
     )
     return (
-        "// Generated by build_site/vendor.py from mujoco-js@0.0.7 dist/mujoco_wasm.js "
+        f"// Generated by build_site/vendor.py from {MUJOCO.key} mujoco.js "
         "(Apache-2.0):\n"
         "// the ES module wrapped as a classic script so it also loads from file://.\n"
         "(function () {\n"
@@ -171,12 +225,24 @@ def mujoco_classic_script(module_text: str) -> str:
     )
 
 
+def mujoco_wasm_file_script(wasm: bytes) -> str:
+    """MuJoCo's wasm bytes as a classic script, for file:// pages (they cannot fetch
+    a `.wasm`; the player hands the bytes to the loader as `wasmBinary`)."""
+    return (
+        f"// Generated by build_site/vendor.py from {MUJOCO.key} mujoco.wasm "
+        "(Apache-2.0):\n"
+        "// the wasm bytes inside a classic script, because file:// pages cannot "
+        "fetch them.\n"
+        f'window.Z2R_MUJOCO_WASM = "{base64.b64encode(wasm).decode("ascii")}";\n'
+    )
+
+
 def ort_file_script(loader_mjs: bytes, wasm: bytes) -> str:
     """onnxruntime-web's wasm loader and wasm bytes as a classic script, for file://
     pages."""
     return (
-        "// Generated by build_site/vendor.py from onnxruntime-web@1.30.0 (MIT): the "
-        "wasm loader and\n"
+        f"// Generated by build_site/vendor.py from {ORT.key} (MIT): the wasm loader "
+        "and\n"
         "// wasm bytes inside a classic script, because file:// pages cannot fetch or "
         "import them.\n"
         f"window.Z2R_ORT_FILE = {{mjs: {json.dumps(loader_mjs.decode('utf-8'))}, "
@@ -190,8 +256,11 @@ def _generate(pkg: Package, files: dict[str, bytes]) -> dict[str, bytes]:
     flat = {Path(p).name: data for p, data in files.items()}
     if pkg is MUJOCO:
         flat[MUJOCO_CLASSIC] = mujoco_classic_script(
-            flat["mujoco_wasm.js"].decode("utf-8")
+            flat["mujoco.js"].decode("utf-8")
         ).encode("utf-8")
+        flat[MUJOCO_WASM_FILE] = mujoco_wasm_file_script(flat[MUJOCO_WASM]).encode(
+            "utf-8"
+        )
     elif pkg is ORT:
         flat[ORT_FILE_SCRIPT] = ort_file_script(
             flat["ort-wasm-simd-threaded.mjs"], flat["ort-wasm-simd-threaded.wasm"]

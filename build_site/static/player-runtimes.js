@@ -1,10 +1,12 @@
-/* Live play's runtimes: MuJoCo (mujoco-js) and onnxruntime-web, the env data and the
- * policies.
+/* Live play's runtimes: MuJoCo's own WebAssembly build (npm @mujoco/mujoco, the
+ * single-threaded one, at the MuJoCo version Python trains with) and onnxruntime-web,
+ * the env data and the policies.
  *
  * Loaded only when the reader presses Live (player.js injects it as a classic script).
- * Over http the stock onnxruntime files are used (it fetches its own wasm: streaming
- * compilation, and Chromium's code cache on a warm load); from file://, where pages can
- * neither fetch nor import, every piece arrives as a classic script (docs/player.md).
+ * Over http each runtime fetches its own stock wasm (streaming compilation, and
+ * Chromium's code cache on a warm load); from file://, where pages can neither fetch
+ * nor import, every piece arrives as a classic script and the wasm bytes are handed
+ * over (MuJoCo's `wasmBinary` option, `ort.env.wasm.wasmBinary`; docs/player.md).
  *
  * Registers window.Z2RLive.loadRuntimes and window.Z2RLive.loadPolicy. */
 (function () {
@@ -87,10 +89,17 @@
   function loadRuntimes(manifest, base, onProgress) {
     var fromFile = location.protocol === "file:";
     var files = fromFile
-      ? [manifest.env_data, manifest.mujoco, manifest.ort, manifest.ort_file]
+      ? [
+          manifest.env_data,
+          manifest.mujoco,
+          manifest.mujoco_wasm_file,
+          manifest.ort,
+          manifest.ort_file,
+        ]
       : [
           manifest.env_data,
           manifest.mujoco,
+          manifest.mujoco_wasm,
           manifest.ort,
           manifest.ort_loader,
           manifest.ort_wasm,
@@ -103,22 +112,30 @@
     var envP = shared
       .loadData(base, manifest.env_data)
       .then(progress.whole(manifest.env_data));
-    var mujocoP = (
-      fromFile
-        ? shared.loadScript(url(manifest.mujoco)).then(progress.whole(manifest.mujoco))
-        : fetchBytes(url(manifest.mujoco), function (n) {
-            progress.add(n);
-          }).then(function (bytes) {
-            var blobUrl = URL.createObjectURL(
-              new Blob([bytes], { type: "text/javascript" })
-            );
-            return shared.loadScript(blobUrl).then(function () {
-              URL.revokeObjectURL(blobUrl);
-            });
-          })
-    ).then(function () {
-      return window.loadMujoco();
-    });
+    var mujocoScript = shared
+      .loadScript(url(manifest.mujoco))
+      .then(progress.whole(manifest.mujoco));
+    var mujocoP = fromFile
+      ? Promise.all([
+          mujocoScript,
+          shared
+            .loadScript(url(manifest.mujoco_wasm_file))
+            .then(progress.whole(manifest.mujoco_wasm_file)),
+        ]).then(function () {
+          var wasm = base64Bytes(window.Z2R_MUJOCO_WASM);
+          delete window.Z2R_MUJOCO_WASM; // 8 MB of text, no longer needed
+          return window.loadMujoco({ wasmBinary: wasm });
+        })
+      : mujocoScript.then(function () {
+          var wasmUrl = new URL(url(manifest.mujoco_wasm), location.href).href;
+          return window
+            .loadMujoco({
+              locateFile: function () {
+                return wasmUrl;
+              },
+            })
+            .then(progress.whole(manifest.mujoco_wasm));
+        });
     var ortP = shared
       .loadScript(url(manifest.ort))
       .then(progress.whole(manifest.ort))

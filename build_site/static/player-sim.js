@@ -6,8 +6,8 @@
  * scale, the fall rule, the unstable warnings, the shove; nothing is restated here
  * except the formulas env.py computes, each named after the spec's block it fills.
  *
- * Registers window.Z2RLive.LiveSim. A LiveSim holds MuJoCo's model and data (mujoco-js)
- * and one policy at a time (an onnxruntime-web session and the recorded state after
+ * Registers window.Z2RLive.LiveSim. A LiveSim holds MuJoCo's model and data (MuJoCo's
+ * own wasm build, @mujoco/mujoco) and one policy at a time (an onnxruntime-web session and the recorded state after
  * reset of the episode it was recorded on), so a reader can switch between training
  * snapshots without recompiling the MJCF. */
 (function () {
@@ -74,15 +74,11 @@
     this.mj = mj;
     this.ort = runtimes.ort;
     this.spec = spec;
-    try {
-      mj.FS.mkdir("/z2r");
-      mj.FS.mount(mj.MEMFS, { root: "." }, "/z2r");
-    } catch (e) {
-      /* mounted by an earlier player */
-    }
-    var path = "/z2r/" + spec.mjcf;
+    // the MJCF through the Emscripten FS, under its own file name, as Python loads it
+    // from disk (an error then names the file)
+    var path = "/" + spec.mjcf;
     mj.FS.writeFile(path, runtimes.env.mjcf);
-    var model = (this.model = mj.MjModel.loadFromXML(path));
+    var model = (this.model = mj.MjModel.from_xml_path(path));
     this.data = new mj.MjData(model);
     function idOf(kind, name) {
       var i = mj.mj_name2id(model, mj.mjtObj[kind].value, name);

@@ -12,7 +12,7 @@
  *   RecordedSource  poses baked at build time by MuJoCo's kinematics (player.py); needs
  *                   no WebAssembly. The final policy's episode is in the page; a
  *                   training snapshot's is a small data script fetched when chosen.
- *   LiveSim         (player-sim.js) MuJoCo (mujoco-js, wasm) stepped in the page, the
+ *   LiveSim         (player-sim.js) MuJoCo's own wasm build stepped in the page, the
  *                   ONNX actor run by onnxruntime-web (player-runtimes.js loads both);
  *                   poses from mj_kinematics on the live qpos. Both files load only
  *                   when Live is pressed.

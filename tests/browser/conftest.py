@@ -15,6 +15,7 @@ import shutil
 import threading
 from pathlib import Path
 
+import mujoco
 import pytest
 
 from build_site import vendor
@@ -78,12 +79,47 @@ def real_artifacts() -> bool:
     ).is_file()
 
 
-def pytest_report_header(config):
-    which = (
-        REAL_ARTIFACTS
-        if real_artifacts()
-        else "the fixture WALKER (no walk.py artifacts yet)"
+def recorded_mujoco() -> str | None:
+    """The MuJoCo version the committed run recorded its rollouts with (run.json)."""
+    run = REAL_ARTIFACTS / "run.json"
+    if not run.is_file():
+        return None
+    return json.loads(run.read_text(encoding="utf-8"))["versions"]["mujoco"]
+
+
+def hero_artifacts(tmp: Path) -> tuple[Path, dict, str]:
+    """(artifacts dir, hero rollout, where from) for the hero chapter.
+
+    The committed run, when its MuJoCo is the installed one. After a MuJoCo bump and
+    before the retrain, its recording is another engine's (4.0.1 and 4.1.0 part from
+    the third step on the quadruped), so comparing the browser with it would measure
+    the version change, not the player: the committed actor is then re-recorded from
+    the same hero seed with the installed MuJoCo into `tmp`, as walk.py would."""
+    rollout = load_rollout(REAL_ARTIFACTS / "hero_rollout.json")
+    if recorded_mujoco() == mujoco.__version__:
+        return REAL_ARTIFACTS, rollout, str(REAL_ARTIFACTS)
+    shutil.copytree(REAL_ARTIFACTS, tmp, ignore=shutil.ignore_patterns("seeds"))
+    rerecorded = fixtures.make_rollout(
+        tmp / "walk_actor.onnx", tmp / "hero_rollout.json", rollout["seed"]
     )
+    return (
+        tmp,
+        rerecorded,
+        f"{REAL_ARTIFACTS}'s actor re-recorded with mujoco {mujoco.__version__} "
+        f"(the committed rollout is mujoco {recorded_mujoco()}'s; retrain pending)",
+    )
+
+
+def pytest_report_header(config):
+    if not real_artifacts():
+        which = "the fixture WALKER (no walk.py artifacts yet)"
+    elif recorded_mujoco() == mujoco.__version__:
+        which = str(REAL_ARTIFACTS)
+    else:
+        which = (
+            f"{REAL_ARTIFACTS}'s actor, re-recorded with mujoco {mujoco.__version__} "
+            f"(committed with {recorded_mujoco()})"
+        )
     return f"browser tests: hero chapter from {which}; snapshots from {snapshot_run()}"
 
 
@@ -109,8 +145,8 @@ def artifacts(tmp_path_factory) -> dict:
     page does."""
     root = tmp_path_factory.mktemp("artifacts")
     if real_artifacts():
-        rollout = load_rollout(REAL_ARTIFACTS / "hero_rollout.json")
-        hero = {"dir": REAL_ARTIFACTS, "rollout": rollout, "spec": rollout["spec"]}
+        hero_dir, rollout, _ = hero_artifacts(root / CHAPTER)
+        hero = {"dir": hero_dir, "rollout": rollout, "spec": rollout["spec"]}
     else:
         hero = _fixture_chapter(root / CHAPTER, fixtures.WALKER)
     fall = _fixture_chapter(

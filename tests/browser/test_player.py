@@ -167,6 +167,16 @@ def test_browser_onnx_matches_python_onnxruntime(new_page, url_of, artifacts):
     assert np.abs(batch - expected).max() < 1e-5
 
 
+def test_the_page_runs_the_mujoco_version_python_runs(new_page, server):
+    """One MuJoCo: the wasm build the page loads reports the installed Python
+    package's version (both come from pyproject.toml's pin)."""
+    page, _ = new_page()
+    open_player(page, f"{server}/{CHAPTER}/index.html")
+    go_live(page)
+    got = page.evaluate("() => Z2RPlayer.players[0].sim.mj.mj_versionString()")
+    assert got == mujoco.__version__
+
+
 def python_substeps(rollout: dict) -> list[dict]:
     """Python's full integration state before every physics substep of the recorded
     episode (replaying its actions reproduces it bit for bit), and qpos, qvel and the
@@ -409,12 +419,21 @@ def test_live_controls_shove_mass_reset_and_the_fall_line(new_page, server, arti
     assert page.locator(".z2r-live-controls").is_hidden()
 
 
+@pytest.mark.parametrize("blocked", ["mujoco.classic.js", "mujoco.wasm"])
 def test_runtime_that_fails_to_load_leaves_one_line_and_recorded_playback(
-    new_page, server
+    new_page, server, blocked
 ):
     page, console = new_page(reduced_motion="reduce")
     console.allow("Failed to load resource")
-    page.route("**/mujoco_wasm.classic.js", lambda route: route.abort())
+    # MuJoCo's loader reports a wasm it could not fetch on the console itself
+    for line in (
+        "wasm streaming compile failed",
+        "falling back to ArrayBuffer instantiation",
+        "failed to asynchronously prepare wasm",
+        "Aborted(",
+    ):
+        console.allow(line)
+    page.route(f"**/{blocked}", lambda route: route.abort())
     player = open_player(page, f"{server}/{CHAPTER}/index.html")
     page.click('[data-act="live"]')
     page.wait_for_function(

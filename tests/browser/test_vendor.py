@@ -1,5 +1,5 @@
 """build_site.vendor: pinned runtimes, integrity-checked, the classic-script variants,
-clear errors."""
+clear errors, and one MuJoCo version for Python and the browser."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import socket
 import tarfile
 import threading
 
+import mujoco
 import pytest
 
 from build_site import vendor
@@ -49,21 +50,24 @@ def test_a_tarball_that_fails_its_integrity_check_is_refused_and_nothing_is_writ
     registry, tmp_path
 ):
     root, url = registry
-    (root / "mujoco-js" / "-").mkdir(parents=True)
-    (root / "mujoco-js" / "-" / "mujoco-js-0.0.7.tgz").write_bytes(
+    v = vendor.MUJOCO.version
+    # a scoped package's tarball is named without its scope
+    (root / "@mujoco" / "mujoco" / "-").mkdir(parents=True)
+    (root / "@mujoco" / "mujoco" / "-" / f"mujoco-{v}.tgz").write_bytes(
         _tarball(
             {
-                "dist/mujoco_wasm.js": b"var loadMujoco = 1; import.meta.url; "
-                b"export default loadMujoco;"
+                "mujoco.js": b"var loadMujoco = 1; import.meta.url; "
+                b"export default loadMujoco;",
+                "mujoco.wasm": b"\0asm",
             }
         )
     )
     cache = tmp_path / "cache"
     with pytest.raises(
-        vendor.VendorError, match="integrity check failed for mujoco-js@0.0.7"
+        vendor.VendorError, match=f"integrity check failed for @mujoco/mujoco@{v}"
     ):
         vendor.fetch(vendor.MUJOCO, cache, registry=url)
-    assert not (cache / "mujoco-js@0.0.7").exists()
+    assert not vendor.package_dir(vendor.MUJOCO, cache).exists()
 
 
 def test_an_unreachable_registry_says_how_to_fix_it(tmp_path):
@@ -72,7 +76,9 @@ def test_an_unreachable_registry_says_how_to_fix_it(tmp_path):
         port = s.getsockname()[1]
     with pytest.raises(
         vendor.VendorError,
-        match=r"cannot download .*mujoco-js-0\.0\.7\.tgz.*python -m build_site\.vendor",
+        match=r"cannot download .*/@mujoco/mujoco/-/mujoco-"
+        + vendor.MUJOCO.version.replace(".", r"\.")
+        + r"\.tgz.*python -m build_site\.vendor",
     ):
         vendor.fetch(
             vendor.MUJOCO, tmp_path / "cache", registry=f"http://127.0.0.1:{port}"
@@ -90,6 +96,40 @@ def test_the_classic_wrapper_removes_the_module_syntax():
         vendor.mujoco_classic_script(
             "export default loadMujoco; export default loadMujoco;"
         )
+
+
+def test_the_wasm_file_script_carries_the_bytes_for_file_pages():
+    out = vendor.mujoco_wasm_file_script(b"\0asm\1\0\0\0")
+    assert out.splitlines()[-1] == 'window.Z2R_MUJOCO_WASM = "AGFzbQEAAAA=";'
+
+
+def test_python_and_the_browser_run_one_mujoco_version():
+    """pyproject.toml's `mujoco==X` is the one place the version is written: the
+    installed Python package and the fetched npm package must both be X."""
+    assert vendor.MUJOCO.name == "@mujoco/mujoco"
+    assert vendor.MUJOCO.version == vendor.mujoco_version() == mujoco.__version__, (
+        f"Python runs mujoco {mujoco.__version__}, the browser "
+        f"{vendor.MUJOCO.key}: reinstall (pip install -e .) after changing "
+        "pyproject.toml"
+    )
+
+
+def test_a_mujoco_version_without_a_pinned_hash_names_both_files(tmp_path):
+    pyproject = tmp_path / "pyproject.toml"
+    pyproject.write_text(
+        '[project]\ndependencies = ["numpy==2.4.6", "mujoco==0.0.1"]\n',
+        encoding="utf-8",
+    )
+    assert vendor.mujoco_version(pyproject) == "0.0.1"
+    with pytest.raises(
+        vendor.VendorError,
+        match=r"pyproject\.toml pins mujoco==0\.0\.1"
+        r".*build_site/vendor\.py MUJOCO_INTEGRITY",
+    ):
+        vendor.mujoco_package(pyproject)
+    pyproject.write_text('[project]\ndependencies = ["mujoco>=4"]\n', encoding="utf-8")
+    with pytest.raises(vendor.VendorError, match="pin MuJoCo exactly once"):
+        vendor.mujoco_version(pyproject)
 
 
 def test_the_real_runtimes_are_cached_whole_and_copied(tmp_path):
