@@ -114,3 +114,21 @@ def distance_given_observation(rollout: dict, policy, k: int, obs_k) -> float:
         obs, _, term, trunc, info = env.step(a)
         x, t, done = info["torso_x"], t + 1, term or trunc
     return x - x0
+
+
+def distances_given_one_ulp(rollout: dict, policy, k: int) -> list[float]:
+    """Python's closed loop along the recorded episode, its own float32 observation at
+    step k moved by one float32 ulp, one entry at a time, each way: the forward
+    distances it then ends at. The spread is what this policy makes of a float32
+    rounding at that step, with no second implementation involved."""
+    env = QuadrupedEnv()
+    env.data.qpos[:] = rollout["qpos"][k]
+    env.data.qvel[:] = rollout["qvel"][k]
+    own = env.observe().astype(np.float32)
+    out = []
+    for i in range(len(own)):
+        for way in (np.inf, -np.inf):
+            nudged = own.copy()
+            nudged[i] = np.nextafter(nudged[i], np.float32(way))
+            out.append(distance_given_observation(rollout, policy, k, nudged))
+    return out

@@ -214,10 +214,10 @@ def python_substeps(rollout: dict) -> list[dict]:
 def test_one_physics_step_matches_python_from_the_same_state(
     new_page, server, artifacts
 ):
-    """mujoco-js 3.3.8 and mujoco 4.0.1, one mj_step from Python's exact state (warm
-    start included) at every substep of the hero episode: the two physics agree to
-    rounding, not just on average. (One protocol: file:// and http load the same MuJoCo
-    script.)"""
+    """One MuJoCo version, wasm and native: one mj_step from Python's exact state (warm
+    start included) at every substep of the hero episode agrees to rounding, not just
+    on average (why not bit for bit: the next test). (One protocol: file:// and http
+    load the same MuJoCo script.)"""
     states = python_substeps(artifacts[CHAPTER]["rollout"])
     page, _ = new_page()
     open_player(page, f"{server}/{CHAPTER}/index.html")
@@ -248,6 +248,84 @@ def test_one_physics_step_matches_python_from_the_same_state(
         ).max()
         < 1e-10
     )
+
+
+FORWARD_FIELDS = ("xquat", "xpos", "cinert", "M", "qfrc_bias", "efc_force", "qacc")
+"""mj_forward's outputs in pipeline order: kinematics, inertia, mass matrix, bias
+forces, constraint forces, acceleration."""
+
+
+def test_forward_pass_parts_from_python_only_where_sin_and_cos_do(
+    new_page, server, artifacts
+):
+    """Why one step is not bit-identical with one MuJoCo version: the wasm build's libm
+    (Emscripten's) and the native one's (glibc) round sin and cos differently in the
+    last bit for some angles. MuJoCo calls them in kinematics, turning each hinge angle
+    into a quaternion (mju_axisAngle2Quat). From Python's state before each substep of
+    the hero episode, mj_forward in the browser is bit-identical to Python's in every
+    field wherever those quaternions are, and where one is not, kinematics (xquat) is
+    the first field that differs, if any, by rounding."""
+    rollout = artifacts[CHAPTER]["rollout"]
+    states = python_substeps(rollout)
+    env = QuadrupedEnv()
+    m, d = env.model, env.data
+    hinge = mujoco.mjtJoint.mjJNT_HINGE
+    joints = [j for j in range(m.njnt) if m.jnt_type[j] == hinge]
+    hinges = [int(m.jnt_qposadr[j]) for j in joints]
+    axes = [m.jnt_axis[j].tolist() for j in joints]
+    want = []
+    for st in states:
+        d.time, d.qpos[:], d.qvel[:], d.ctrl[:] = (
+            st["time"],
+            st["qpos"],
+            st["qvel"],
+            st["ctrl"],
+        )
+        d.qacc_warmstart[:] = st["warmstart"]
+        mujoco.mj_forward(m, d)
+        quats = []
+        for adr, axis in zip(hinges, axes):
+            q = np.zeros(4)
+            mujoco.mju_axisAngle2Quat(q, np.array(axis), st["qpos"][adr])
+            quats.append(q.tolist())
+        fields = {
+            f: getattr(d, "M" if f == "qM" else f).ravel().tolist()
+            for f in FORWARD_FIELDS
+        }
+        want.append({**fields, "quats": quats})
+    page, _ = new_page()
+    open_player(page, f"{server}/{CHAPTER}/index.html")
+    go_live(page)
+    got = page.evaluate(
+        """([S, F, H, A]) => { const s = Z2RPlayer.players[0].sim, mj = s.mj, m = """
+        """s.model, d = s.data, out = [], q = new mj.DoubleBuffer(4);
+        for (const st of S) { d.time = st.time; d.qpos.set(st.qpos); """
+        """d.qvel.set(st.qvel); d.ctrl.set(st.ctrl);
+            d.qacc_warmstart.set(st.warmstart); mj.mj_forward(m, d); const o = {};
+            for (const f of F) o[f] = Array.from(d[f]);
+            o.quats = H.map((adr, i) => { mj.mju_axisAngle2Quat(q, A[i], st.qpos[adr]);
+                                         return Array.from(q.GetView()); });
+            out.push(o); }
+        q.delete(); return out; }""",
+        [states, list(FORWARD_FIELDS), hinges, axes],
+    )
+    same_quats = [g["quats"] == w["quats"] for g, w in zip(got, want)]
+    for g, w, same in zip(got, want, same_quats):
+        if same:
+            assert all(g[f] == w[f] for f in FORWARD_FIELDS), (
+                "same sin/cos, other physics"
+            )
+        else:
+            # (a last-bit difference in a hinge's quaternion may round away in xquat)
+            first = next((f for f in FORWARD_FIELDS if g[f] != w[f]), None)
+            assert first in (None, "xquat"), f"{first} parts before kinematics does"
+            assert np.abs(np.array(g["qacc"]) - np.array(w["qacc"])).max() < 1e-9
+    quat_err = max(
+        np.abs(np.array(g["quats"]) - np.array(w["quats"])).max()
+        for g, w in zip(got, want)
+    )
+    assert quat_err <= 2**-52, f"a hinge quaternion differs by {quat_err:.1e}"
+    assert any(same_quats), "no state with the same sin/cos: nothing was compared"
 
 
 @pytest.mark.parametrize("chapter", [CHAPTER, FALL])
@@ -295,13 +373,14 @@ def test_live_closed_loop_tracks_python(new_page, url_of, artifacts, chapter):
     parity bounds (torso x within 1e-4 m over the first 100 steps; then the same
     ending and the 500-step distance within 2%).
 
-    The two physics differ by rounding (the one-step test above); the actor sees float32
-    observations, so the loops stay bit-identical until that rounding, grown by the
-    walk, tips one observation over a float32 boundary. If the 500-step distance then
-    misses 2%, the test measures how far Python itself goes when handed that one
-    observation: a policy whose closed loop turns one float32 rounding into more than 2%
-    cannot meet the bound in any second implementation (xfail, with the numbers);
-    anything else fails."""
+    The two physics differ by rounding (one MuJoCo version; the libm's sin/cos, the
+    tests above); the actor sees float32 observations, so the loops stay bit-identical
+    until that rounding, grown by the walk, tips one observation over a float32
+    boundary. If the 500-step distance then misses 2%, the test measures what Python
+    itself makes of one float32 ulp at that step (its own observation nudged, entry by
+    entry, each way): where some nudge carries Python beyond 2% and the browser's
+    distance lies inside the nudges' range, no second implementation can meet the
+    bound for this policy (xfail, with the numbers); anything else fails."""
     a = artifacts[chapter]
     rollout = a["rollout"]
     page, _ = new_page()
@@ -354,11 +433,18 @@ def test_live_closed_loop_tracks_python(new_page, url_of, artifacts, chapter):
         f"up to step {k} the browser's observations differ from Python's by more than "
         f"float32 rounding: {parted.max():.2e}"
     )
-    nudged = fixtures.distance_given_observation(rollout, policy, k, seen[k])
-    assert nudged != pytest.approx(recorded, rel=0.02), (
+    spread = np.array(fixtures.distances_given_one_ulp(rollout, policy, k)) / recorded
+    beyond = int((np.abs(spread - 1) > 0.02).sum())
+    lo, hi = 100 * (spread.min() - 1), 100 * (spread.max() - 1)
+    assert beyond, (
         f"500-step distance {browser:+.4f} m vs recorded {recorded:+.4f} m, although "
-        f"Python handed the browser's observation after {k} steps stays within 2% "
-        f"({nudged:+.4f} m)"
+        f"Python, its observation after {k} steps moved by one float32 ulp, stays "
+        f"within 2% ({lo:+.2f}% .. {hi:+.2f}%)"
+    )
+    assert spread.min() <= browser / recorded <= spread.max(), (
+        f"500-step distance {browser:+.4f} m ({100 * (browser / recorded - 1):+.2f}%) "
+        f"lies outside what one float32 ulp after {k} steps does in Python "
+        f"({lo:+.2f}% .. {hi:+.2f}%)"
     )
     pytest.xfail(
         f"live episode of {len(xs)} steps (fell at {got['fellAt']}) vs recorded "
@@ -366,10 +452,10 @@ def test_live_closed_loop_tracks_python(new_page, url_of, artifacts, chapter):
         f"500-step distance {browser:+.4f} m vs recorded {recorded:+.4f} m "
         f"({100 * (browser / recorded - 1):+.2f}%): the actor acted as in Python for "
         f"the first {k} steps, on observations at most one float32 rounding apart; "
-        f"Python alone, handed the browser's observation after {k} steps, ends at "
-        f"{nudged:+.4f} m ({100 * (nudged / recorded - 1):+.2f}%): this policy's "
-        "closed loop turns one float32 rounding into more than the 2% bound "
-        "(docs/player.md)"
+        f"Python alone, its own observation after {k} steps moved by one float32 ulp "
+        f"(each entry, each way: {len(spread)} runs), ends {lo:+.2f}% .. {hi:+.2f}% "
+        f"from the recorded, {beyond} of them beyond 2%: this policy's closed loop "
+        "turns one float32 rounding into more than the 2% bound (docs/player.md)"
     )
 
 
