@@ -1,10 +1,12 @@
-"""The hero player's speed and weight, measured in headless Chromium.
+"""The hero player's speed and weight, measured in headless Chromium; with --old, the
+player before the move to MuJoCo's own wasm build beside it, in one sitting.
 
-    python benchmarks/bench_browser.py [--steps 5000] [--parity]
+    python benchmarks/bench_browser.py [--old] [--rounds 3] [--steps 5000] [--parity]
 
 Builds a one-chapter test site (the real policies/ch2.5_walk artifacts when present,
-else the test fixture actor), serves it on 127.0.0.1 with Python's plain static server
-(no compression, no special headers) and prints:
+re-recorded with the installed MuJoCo when the committed run is another version's; else
+the test fixture actor), serves it on 127.0.0.1 with Python's plain static server (no
+compression, no special headers) and prints:
 - bytes the page loads before anyone presses anything (raw, and gzip -9 for a
   compressing host);
 - bytes live play loads after pressing Live (raw and gzip -9);
@@ -12,9 +14,15 @@ else the test fixture actor), serves it on 127.0.0.1 with Python's plain static 
 - live control steps per second (physics substeps + observation + ONNX inference), with
   rendering off and with the SVG drawn after every step; also mj_step/s and
   session.run/s alone;
+- the CPU steal share (/proc/stat) and load average over each measurement: a timing
+  taken while the hypervisor or other jobs take the cores is slower than the code;
 - per training snapshot (a v2 run's, as the browser tests pick it): bytes to show it and
   to run it live, and the time from choosing its curve point to its first frame.
-With --parity, also where the browser and Python trajectories part and why
+With --old, the same page is also built by the code of OLD_COMMIT (Live on mujoco-js
+0.0.7, MuJoCo 3.3.8, and onnxruntime-web 1.30.0; its runtimes fetched by that commit's
+own vendor step into .cache/bench-old/, never into site/) and both are measured in
+alternating order, round after round, then summarised side by side with new/old
+ratios. With --parity, also where the browser and Python trajectories part and why
 (docs/player.md). Goals from the issue: >= 1,000 control steps/s (20x real time), Live
 -> first frame < 2 s warm, initial page < 300 KB.
 """
@@ -25,7 +33,12 @@ import argparse
 import functools
 import gzip
 import http.server
+import io
+import os
+import statistics
+import subprocess
 import sys
+import tarfile
 import tempfile
 import threading
 import time
@@ -38,27 +51,41 @@ from build_site import vendor  # noqa: E402
 from common.envs.quadruped.config import MJCF_PATH  # noqa: E402
 from common.envs.quadruped.rollout import load_rollout  # noqa: E402
 from common.envs.quadruped.spec import env_spec  # noqa: E402
+from common.run_output import cpu_ticks, steal_share  # noqa: E402
 from tests.browser import fixtures, pages  # noqa: E402
 from tests.browser.conftest import (  # noqa: E402
     CHROMIUM,
     CHROMIUM_ARGS,
-    REAL_ARTIFACTS,
     SNAP,
+    hero_artifacts,
+    real_artifacts,
     snapshot_run,
 )
 
 CHAPTER = "ch2.5_walk"
+OLD_COMMIT = "5d036494d2fec60c3f4b79083b8f5721ecb02ebd"
+"""The last commit whose Live ran mujoco-js@0.0.7 (MuJoCo 3.3.8) and
+onnxruntime-web@1.30.0: --old builds the page with this commit's own player."""
+OLD_ROOT = REPO / ".cache" / "bench-old"
+"""Where --old keeps that commit's files and its runtimes (ignored by git)."""
+OLD_BUILD = """
+import sys
+from pathlib import Path
+from build_site import vendor
+from common.envs.quadruped.config import MJCF_PATH
+from common.envs.quadruped.rollout import load_rollout
+from tests.browser import pages
+art, site = Path(sys.argv[1]), Path(sys.argv[2])
+vendor.ensure()
+rollout = load_rollout(art / "hero_rollout.json")
+pages.build_site(site, "ch2.5_walk", art, rollout, rollout["spec"], MJCF_PATH, True)
+"""
+"""Run inside OLD_COMMIT's tree: its vendor step, its player, the same artifacts."""
 
 
 def make_site(root: Path) -> tuple[Path, str, dict, Path]:
-    if (REAL_ARTIFACTS / "hero_rollout.json").is_file() and (
-        REAL_ARTIFACTS / "walk_actor.onnx"
-    ).is_file():
-        art, rollout, which = (
-            REAL_ARTIFACTS,
-            load_rollout(REAL_ARTIFACTS / "hero_rollout.json"),
-            "policies/ch2.5_walk",
-        )
+    if real_artifacts():
+        art, rollout, which = hero_artifacts(root / "artifacts")
     else:
         art = root / "artifacts"
         onnx = fixtures.make_actor_onnx(art / "walk_actor.onnx", **fixtures.WALKER)
@@ -70,7 +97,42 @@ def make_site(root: Path) -> tuple[Path, str, dict, Path]:
     pages.build_site(
         site, CHAPTER, art, rollout, env_spec(), MJCF_PATH, builders_poster=True
     )
-    return site, which, rollout, art / "walk_actor.onnx"
+    return site, which, rollout, art
+
+
+def old_tree() -> Path:
+    """OLD_COMMIT's files, extracted once into OLD_ROOT (atomically: a whole tree or
+    none)."""
+    dest = OLD_ROOT / OLD_COMMIT
+    if dest.is_dir():
+        return dest
+    archive = subprocess.run(
+        ["git", "-C", str(REPO), "archive", "--format=tar", OLD_COMMIT],
+        check=True,
+        capture_output=True,
+    ).stdout
+    OLD_ROOT.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=OLD_ROOT, prefix=".partial-"))
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(tmp, filter="data")
+    os.replace(tmp, dest)
+    return dest
+
+
+def make_old_site(artifacts: Path, site: Path) -> None:
+    """The same chapter page built by OLD_COMMIT's code (its player, its runtimes)."""
+    tree = old_tree()
+    done = subprocess.run(
+        [sys.executable, "-c", OLD_BUILD, str(artifacts), str(site)],
+        cwd=tree,
+        env={**os.environ, "PYTHONPATH": str(tree)},
+        capture_output=True,
+        text=True,
+    )
+    if done.returncode:
+        raise SystemExit(
+            f"building the old page in {tree} failed:\n{done.stderr[-3000:]}"
+        )
 
 
 class Handler(http.server.SimpleHTTPRequestHandler):
@@ -103,7 +165,7 @@ class Traffic:
         return out
 
 
-def report_bytes(label: str, items) -> None:
+def report_bytes(label: str, items) -> tuple[int, int]:
     raw = sum(len(b) for _, b in items)
     print(
         f"{label}: {raw:,} bytes raw, {sum(gz(b) for _, b in items):,} bytes gzip -9, "
@@ -114,6 +176,7 @@ def report_bytes(label: str, items) -> None:
             f"    {len(body):>12,}  {gz(body):>11,} gz  "
             f"{url.rsplit('/', 2)[-2]}/{url.rsplit('/', 1)[-1]}"
         )
+    return raw, sum(gz(b) for _, b in items)
 
 
 def press_live(page) -> float:
@@ -324,15 +387,127 @@ def snapshot_report(browser, base_url: str, run_dir: Path) -> None:
     ctx.close()
 
 
+STEPS_JS = """async (n) => {
+    const pl = Z2RPlayer.players[0], s = pl.sim, mj = s.mj;
+    const spec = s.spec, timed = async (render) => {
+        let done = 0; const t0 = performance.now();
+        while (done < n) { s.reset(s.policy.initial.seed); const before = s.t;
+            await s.run(n - done, render ? () => pl.show(s.frame()) : null);
+            done += s.t - before; }
+        return n / ((performance.now() - t0) / 1000); };
+    await timed(false);  // warm the JIT
+    const off = await timed(false), on = await timed(true);
+    s.reset(s.policy.initial.seed); let t0 = performance.now();
+    for (let i = 0; i < 4 * n; i++) mj.mj_step(s.model, s.data);
+    const mjs = 4 * n / ((performance.now() - t0) / 1000);
+    t0 = performance.now();
+    for (let i = 0; i < n; i++) await s.act(s.obs);
+    const runs = n / ((performance.now() - t0) / 1000);
+    return {off, on, mjs, runs, period: spec.control_period,
+            substeps: spec.substeps}; }"""
+"""Control steps/s with rendering off and on, then mj_step/s and session.run/s
+alone."""
+
+
+def pause(page) -> None:
+    page.evaluate(
+        "async () => { const p = Z2RPlayer.players[0]; p.pause(); await p.whenIdle(); }"
+    )
+
+
+def measure(browser, url: str, steps: int, warm_runs: int) -> dict:
+    """One variant once, in a fresh browser context (an empty cache): Live cold, Live
+    warm `warm_runs` times, the bytes Live fetched, then the live loop's speed. Leaves
+    the cold page open in `result["page"]` (closed by the caller)."""
+    start, load0 = cpu_ticks(), os.getloadavg()[0]
+    ctx = browser.new_context(reduced_motion="reduce")
+    page = ctx.new_page()
+    traffic = Traffic(page)
+    page.goto(url, wait_until="networkidle")
+    before = traffic.take()
+    cold = press_live(page)
+    clock = page.get_attribute(".z2r-player", "data-live-ready-ms")
+    page.wait_for_load_state("networkidle")
+    live = traffic.take()
+    warm = []
+    for _ in range(warm_runs):
+        page2 = ctx.new_page()
+        page2.goto(url, wait_until="networkidle")
+        warm.append(press_live(page2))
+        page2.close()
+    pause(page)
+    speed = page.evaluate(STEPS_JS, steps)
+    return {
+        "ctx": ctx,
+        "page": page,
+        "before": before,
+        "live": live,
+        "cold": cold,
+        "clock_ms": clock,
+        "warm": warm,
+        **speed,
+        "steal": steal_share(start, cpu_ticks()),
+        "load": max(load0, os.getloadavg()[0]),
+    }
+
+
+def _med(values) -> float:
+    return statistics.median(values)
+
+
+def summary(results: dict[str, list[dict]]) -> None:
+    """Medians over the rounds per variant, side by side, and new/old where both
+    ran."""
+    rows = [
+        ("Live -> first frame, cold (s)", lambda r: r["cold"], "{:.2f}"),
+        ("Live -> first frame, warm best (s)", lambda r: min(r["warm"]), "{:.2f}"),
+        ("Live -> first frame, warm median (s)", lambda r: _med(r["warm"]), "{:.2f}"),
+        ("control steps/s, rendering off", lambda r: r["off"], "{:,.0f}"),
+        ("control steps/s, SVG every step", lambda r: r["on"], "{:,.0f}"),
+        ("mj_step/s alone", lambda r: r["mjs"], "{:,.0f}"),
+        ("session.run/s alone", lambda r: r["runs"], "{:,.0f}"),
+        ("CPU steal share (%)", lambda r: 100 * (r["steal"] or 0), "{:.1f}"),
+        ("load average (max)", lambda r: r["load"], "{:.2f}"),
+    ]
+    names = list(results)
+    rounds = len(results[names[0]])
+    print(f"\nsummary: medians over {rounds} round(s) per variant")
+    print(f"{'measure':40s}" + "".join(f"{n:>16s}" for n in names) + "   new/old")
+    for label, get, fmt in rows:
+        vals = [_med([get(r) for r in results[n]]) for n in names]
+        machine = "steal" in label or "load" in label  # the machine's, not a ratio
+        ratio = f"   {vals[0] / vals[1]:.2f}x" if len(vals) == 2 and not machine else ""
+        print(f"{label:40s}" + "".join(f"{fmt.format(v):>16s}" for v in vals) + ratio)
+    for n in names:
+        per_round = ", ".join(
+            f"cold {r['cold']:.2f} s / warm {min(r['warm']):.2f} s / "
+            f"{r['off']:,.0f} steps/s (steal {100 * (r['steal'] or 0):.1f}%)"
+            for r in results[n]
+        )
+        print(f"  {n} per round: {per_round}")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument(
         "--steps", type=int, default=5000, help="control steps per timed live run"
     )
     p.add_argument(
+        "--old",
+        action="store_true",
+        help=f"also measure the player of {OLD_COMMIT[:7]} (mujoco-js) in the same run",
+    )
+    p.add_argument(
+        "--rounds", type=int, default=3, help="measurements per variant, alternating"
+    )
+    p.add_argument("--warm", type=int, default=3, help="warm-cache Lives per round")
+    p.add_argument(
         "--parity",
         action="store_true",
         help="also print where browser and Python trajectories part",
+    )
+    p.add_argument(
+        "--no-snapshots", action="store_true", help="skip the training-snapshot part"
     )
     args = p.parse_args(argv)
     if not CHROMIUM.exists():
@@ -341,88 +516,51 @@ def main(argv=None) -> int:
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as tmp:
-        site, which, rollout, onnx_path = make_site(Path(tmp))
-        snap_run, _ = make_snapshot_site(site)
+        root = Path(tmp) / "www"
+        site, which, rollout, art = make_site(Path(tmp))
+        root.mkdir()
+        os.replace(site, root / "new")
+        variants = {"new": f"new/{CHAPTER}/index.html"}
+        labels = {"new": f"{vendor.MUJOCO.key} + {vendor.ORT.key} (this tree)"}
+        if args.old:
+            make_old_site(art, root / "old")
+            variants["old"] = f"old/{CHAPTER}/index.html"
+            labels["old"] = (
+                f"mujoco-js@0.0.7 + onnxruntime-web@1.30.0 ({OLD_COMMIT[:7]})"
+            )
+        snap_run, _ = make_snapshot_site(root / "new")
         httpd = http.server.ThreadingHTTPServer(
-            ("127.0.0.1", 0), functools.partial(Handler, directory=str(site))
+            ("127.0.0.1", 0), functools.partial(Handler, directory=str(root))
         )
         threading.Thread(target=httpd.serve_forever, daemon=True).start()
-        url = f"http://127.0.0.1:{httpd.server_address[1]}/{CHAPTER}/index.html"
-        print(f"artifacts: {which}; page {url}")
+        base = f"http://127.0.0.1:{httpd.server_address[1]}"
+        print(f"artifacts: {which}; pages under {base}/")
+        for name, label in labels.items():
+            print(f"  {name}: {label}")
+        results: dict[str, list[dict]] = {name: [] for name in variants}
         with sync_playwright() as pw:
             browser = pw.chromium.launch(
                 executable_path=str(CHROMIUM), args=CHROMIUM_ARGS
             )
-            print(f"browser: Chromium {browser.version}")
-            ctx = browser.new_context(reduced_motion="reduce")
-            page = ctx.new_page()
-            traffic = Traffic(page)
-            page.goto(url, wait_until="networkidle")
-            report_bytes("bytes before any interaction", traffic.take())
-            cold = press_live(page)
-            page.wait_for_load_state("networkidle")
-            report_bytes("bytes for live play", traffic.take())
-            print(
-                f"Live -> first live frame, cold cache: {cold:.2f} s wall "
-                "(page's own clock "
-                f"{page.get_attribute('.z2r-player', 'data-live-ready-ms')} ms)"
-            )
-
-            warm_times = []
-            for _ in range(3):
-                page2 = ctx.new_page()
-                page2.goto(url, wait_until="networkidle")
-                warm_times.append(press_live(page2))
-                page2.close()
-            print(
-                f"Live -> first live frame, warm cache: {min(warm_times):.2f} s best, "
-                f"{sorted(warm_times)[1]:.2f} s median of {len(warm_times)}"
-            )
-
-            page.evaluate(
-                "async () => { const p = Z2RPlayer.players[0]; p.pause(); await "
-                "p.whenIdle(); }"
-            )
-            res = page.evaluate(
-                """async (n) => {
-                const pl = Z2RPlayer.players[0], s = pl.sim, mj = s.mj;
-                const spec = s.spec, timed = async (render) => {
-                    let done = 0; const t0 = performance.now();
-                    while (done < n) { s.reset(s.policy.initial.seed); const before """
-                """= s.t;
-                        await s.run(n - done, render ? () => pl.show(s.frame()) : """
-                """null); done += s.t - before; }
-                    return n / ((performance.now() - t0) / 1000); };
-                await timed(false);  // warm the JIT
-                const off = await timed(false), on = await timed(true);
-                s.reset(s.policy.initial.seed); let t0 = performance.now();
-                for (let i = 0; i < 4 * n; i++) mj.mj_step(s.model, s.data);
-                const mjs = 4 * n / ((performance.now() - t0) / 1000);
-                t0 = performance.now();
-                for (let i = 0; i < n; i++) await s.act(s.obs);
-                const runs = n / ((performance.now() - t0) / 1000);
-                return {off, on, mjs, runs, period: spec.control_period, substeps: """
-                """spec.substeps}; }""",
-                args.steps,
-            )
-            if args.parity:
-                parity_report(page, rollout, onnx_path)
-            for label, key in (
-                ("rendering off", "off"),
-                ("rendering every step", "on"),
-            ):
-                print(
-                    f"live control steps/s, {label}: {res[key]:,.0f} "
-                    f"({res[key] * res['period']:.0f}x real time)"
-                )
-            print(
-                f"  mj_step/s alone: {res['mjs']:,.0f}; ONNX session.run/s alone: "
-                f"{res['runs']:,.0f} ({res['substeps']} mj_step + 1 run per control "
-                "step)"
-            )
-            snapshot_report(
-                browser, f"http://127.0.0.1:{httpd.server_address[1]}", snap_run
-            )
+            print(f"browser: Chromium {browser.version}; {os.cpu_count()} CPUs")
+            for k in range(args.rounds):
+                order = list(variants) if k % 2 == 0 else list(variants)[::-1]
+                for name in order:
+                    r = measure(
+                        browser, f"{base}/{variants[name]}", args.steps, args.warm
+                    )
+                    if k == 0:
+                        print(f"\n[{name}] {labels[name]}")
+                        report_bytes("bytes before any interaction", r["before"])
+                        report_bytes("bytes for live play (http)", r["live"])
+                    if k == 0 and name == "new" and args.parity:
+                        parity_report(r["page"], rollout, art / "walk_actor.onnx")
+                    r["ctx"].close()
+                    del r["ctx"], r["page"], r["before"], r["live"]
+                    results[name].append(r)
+            summary(results)
+            if not args.no_snapshots:
+                snapshot_report(browser, f"{base}/new", snap_run)
             browser.close()
         httpd.shutdown()
     return 0
