@@ -21,6 +21,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import onnx
 import onnxruntime as ort
@@ -621,6 +622,17 @@ def test_committed_run_is_one_v2_set_whose_hashes_match():
         int(curve[-1]["episodes"])
         == ev["final_episodes"]
         == record["final"]["episodes"]
+    )
+
+
+def test_committed_run_was_recorded_with_the_installed_mujoco():
+    """The replays below rerun the committed actor with the installed MuJoCo; after a
+    version bump they cannot match until walk.py has been rerun (4.0.1 and 4.1.0 part
+    from the quadruped's third step: docs/player.md)."""
+    recorded = committed_record()["versions"]["mujoco"]
+    assert recorded == mujoco.__version__, (
+        f"policies/ch2.5_walk was recorded with mujoco {recorded}, this is "
+        f"{mujoco.__version__} (pyproject.toml): retrain, then commit the new artifacts"
     )
 
 
