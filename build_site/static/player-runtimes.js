@@ -15,46 +15,6 @@
   if (live.loadRuntimes) return;
   var shared = window.Z2RPlayer; // loadScript and loadData, from player.js
 
-  function fileName(url) {
-    return url.split("/").pop();
-  }
-
-  function fetchBytes(url, onBytes) {
-    return fetch(url).then(function (response) {
-      if (!response.ok)
-        throw new Error(
-          "could not load " + fileName(url) + " (HTTP " + response.status + ")"
-        );
-      if (!response.body || !response.body.getReader) {
-        return response.arrayBuffer().then(function (b) {
-          onBytes(b.byteLength);
-          return new Uint8Array(b);
-        });
-      }
-      var reader = response.body.getReader(),
-        chunks = [],
-        total = 0;
-      function pump() {
-        return reader.read().then(function (res) {
-          if (res.done) {
-            var out = new Uint8Array(total),
-              offset = 0;
-            chunks.forEach(function (c) {
-              out.set(c, offset);
-              offset += c.length;
-            });
-            return out;
-          }
-          chunks.push(res.value);
-          total += res.value.length;
-          onBytes(res.value.length);
-          return pump();
-        });
-      }
-      return pump();
-    });
-  }
-
   function base64Bytes(text) {
     if (Uint8Array.fromBase64) return Uint8Array.fromBase64(text);
     var bin = atob(text),
