@@ -48,7 +48,7 @@ def test_site_under_a_sub_path_loads_the_chapter_posters_and_player(
     page.on(
         "response", lambda r: r.status >= 400 and failed.append(f"{r.status} {r.url}")
     )
-    page.on("requestfailed", lambda r: failed.append(f"failed {r.url}"))
+    page.on("requestfailed", lambda r: failed.append(f"failed {r.url}: {r.failure}"))
     page.goto(f"{sub_path_server}/index.html")
     page.click("a[href='ch0_fixture/index.html']")
     page.wait_for_url(f"{sub_path_server}/ch0_fixture/index.html")
