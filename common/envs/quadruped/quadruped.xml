@@ -1,7 +1,7 @@
 <!-- zero2robot quadruped: a torso on four two-joint legs that swing in the sagittal (x-z) plane.
      Side-on readable: every joint axis is +y, so the whole body reads as a drawing in x-z.
      Sizes in metres, masses from density (kg/m^3), angles in radians.
-     Kept to MJCF features that both MuJoCo 4.0 (Python) and 3.3.8 (mujoco-js) accept. -->
+     Kept to MJCF features of MuJoCo 4.1, the one version Python and the browser both run. -->
 <mujoco model="zero2robot_quadruped">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.005" integrator="Euler"/>
