@@ -8,9 +8,9 @@ claims:
 - id: hero-is-the-first-start
   text: the hero episode is the first held-out start, a rule fixed before training
   expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
-- id: hero-is-neither-best-nor-worst
-  text: by distance the hero episode is neither the best held-out start nor the worst
-  expr: 1 < run.hero.rank_by_distance < run.hero.of
+- id: hero-is-the-best-start
+  text: by distance the hero episode is the best of the held-out starts
+  expr: run.hero.rank_by_distance == 1
 - id: walks-by-20k
   text: the reference run's mean held-out distance clears half a metre by 20,000 env steps
   expr: reference_run.gait_emergence_step <= 20000
@@ -81,24 +81,24 @@ claims:
 - id: trot-falls-to-a-double-shove
   text: a shove twice the button's fells the trot from every start on every torso
   expr: all(row[2].stays_up_frac == 0 for row in robustness.policies.trot)
-- id: button-shove-steadiness-depends-on-the-seed
+- id: button-shove-every-seed-less-steady-than-the-trot
   text: >-
-    at the button's shove the reference seed's gait stays up less often than the trot,
-    and another seed's at least as often
+    at the button's shove on the nominal torso every seed's gait stays up less often
+    than the trot
   expr: >-
-    robustness.policies.learned[1][1].stays_up_frac
-    < robustness.policies.trot[1][1].stays_up_frac
-    and any(s.robustness.policies.learned[1][1].stays_up_frac
-    >= robustness.policies.trot[1][1].stays_up_frac for s in seeds)
+    all(s.robustness.policies.learned[1][1].stays_up_frac
+    < robustness.policies.trot[1][1].stays_up_frac for s in seeds)
 - id: learned-sometimes-survives-hard-shoves
   text: on every seed the learned gait sometimes survives a shove twice the button's
   expr: >-
     all(any(row[2].stays_up_frac > 0 for row in s.robustness.policies.learned)
     for s in seeds)
-- id: learned-more-fragile-when-lighter
+- id: learned-no-steadier-when-lighter
   text: >-
-    on every seed, unshoved, the learned gait stays up less often on the lightest torso
-    than the heaviest
+    unshoved, no seed's gait stays up more often on the lightest torso than on the
+    heaviest, and two of the three stay up less often there
   expr: >-
     all(s.robustness.policies.learned[0][0].stays_up_frac
-    < s.robustness.policies.learned[3][0].stays_up_frac for s in seeds)
+    <= s.robustness.policies.learned[3][0].stays_up_frac for s in seeds)
+    and len(s for s in seeds if s.robustness.policies.learned[0][0].stays_up_frac
+    < s.robustness.policies.learned[3][0].stays_up_frac) == 2
