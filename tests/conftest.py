@@ -26,6 +26,31 @@ def env() -> QuadrupedEnv:
     return QuadrupedEnv()
 
 
+@pytest.fixture
+def course(tmp_path, warm_cache) -> Path:
+    """A copy of the fixture course to change, its figure cache warm."""
+    return copy_course(tmp_path / "course", warm_cache)
+
+
+@pytest.fixture(scope="module")
+def walk():
+    """chapters/ch2.5_walk/walk.py as a module."""
+    from walk_helpers import load_walk
+
+    return load_walk()
+
+
+@pytest.fixture
+def keep_threads():
+    """walk.py's train() sets torch's thread count; give the test process its own
+    back."""
+    import torch
+
+    threads = torch.get_num_threads()
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.fixture(scope="session")
 def warm_cache(tmp_path_factory) -> Path:
     """The fixture's figure cache after one build: copies start warm, so tests skip

@@ -14,7 +14,6 @@ import onnx
 import pytest
 from test_build_support import (
     ARTIFACTS,
-    copy_course,
     fixture_rollout,
     fixture_run,
     reseal,
@@ -26,11 +25,6 @@ from common.formats import run_record
 ROLLOUT = f"{ARTIFACTS}/hero_rollout.json"
 ONNX = f"{ARTIFACTS}/walk_actor.onnx"
 SNAPSHOTS = [s["step"] for s in fixture_run()["snapshots"]]
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache) -> Path:
-    return copy_course(tmp_path / "course", warm_cache)
 
 
 def _errors(root: Path) -> list[tuple[str, int, str, str]]:

@@ -5,22 +5,13 @@ document as null, which no file of a course may be (issue 25)."""
 from __future__ import annotations
 
 import pytest
-from test_build_support import CHAPTER, copy_course, run_cli
+from test_build_support import CHAPTER, report_lines, run_cli
 
 from build_site import write
 
 MD = f"{CHAPTER}/chapter.md"
 META = f"{CHAPTER}/meta.yaml"
 EXERCISES = f"{CHAPTER}/exercises/exercises.yaml"
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache):
-    return copy_course(tmp_path / "course", warm_cache)
-
-
-def _lines(root) -> list[str]:
-    return write.check(root).report().splitlines()
 
 
 @pytest.mark.parametrize(
@@ -54,7 +45,7 @@ def _lines(root) -> list[str]:
 )
 def test_an_empty_yaml_file_is_an_error_at_that_file(course, rel, text, expected):
     (course / rel).write_text(text, encoding="utf-8")
-    assert expected in _lines(course)
+    assert expected in report_lines(course)
 
 
 def test_empty_course_yaml_fails_the_build_and_keeps_the_site(course):
@@ -76,4 +67,4 @@ def test_empty_front_matter_is_an_error_not_a_page_named_by_its_folder(course):
     assert (
         f"{MD}:1: error[front-matter]: the front matter is empty: it must be a "
         "mapping (title, number, ...)"
-    ) in _lines(course)
+    ) in report_lines(course)

@@ -13,7 +13,6 @@ from test_build_support import (
     ARTIFACTS,
     CHAPTER,
     FIXTURE,
-    copy_course,
     diagnostics,
     edit,
     fixture_curve,
@@ -46,11 +45,6 @@ def _found(root: Path, strict: bool = False) -> list[tuple[str, int, str, str]]:
     return [
         (d.path, d.line, "error" if strict else d.severity, d.code) for d in diags.items
     ]
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache) -> Path:
-    return copy_course(tmp_path / "course", warm_cache)
 
 
 def test_the_fixture_itself_is_clean(course):

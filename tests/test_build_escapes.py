@@ -7,22 +7,16 @@ from __future__ import annotations
 import os
 import shutil
 
-import pytest
-from test_build_support import ARTIFACTS, CHAPTER, copy_course, edit, line_of
-
-from build_site import write
+from test_build_support import (
+    ARTIFACTS,
+    CHAPTER,
+    edit,
+    line_of,
+    report_lines,
+)
 
 META = f"{CHAPTER}/meta.yaml"
 WALLCLOCK = f"{CHAPTER}/wallclock.csv"
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache):
-    return copy_course(tmp_path / "course", warm_cache)
-
-
-def _lines(root) -> list[str]:
-    return write.check(root).report().splitlines()
 
 
 def test_a_seed_run_outside_the_course_is_not_read(course, tmp_path):
@@ -34,13 +28,13 @@ def test_a_seed_run_outside_the_course_is_not_read(course, tmp_path):
     line = line_of(course / META, "seed_runs")
     assert (
         f"{META}:{line}: error[path-escapes]: seed_runs[1]: {rel} is outside the course"
-    ) in _lines(course)
+    ) in report_lines(course)
 
 
 def test_a_seed_run_at_an_absolute_path_is_not_read(course):
     edit(course / META, "seeds/seed1/run.json", "/etc/passwd")
     line = line_of(course / META, "seed_runs")
-    found = _lines(course)
+    found = report_lines(course)
     assert (
         f"{META}:{line}: error[path-escapes]: seed_runs[1]: /etc/passwd is outside "
         "the course"
@@ -56,7 +50,7 @@ def test_a_wallclock_record_outside_the_course_is_not_published(course, tmp_path
     assert (
         f"{WALLCLOCK}:{line}: error[path-escapes]: run_record {record} is outside "
         "the course"
-    ) in _lines(course)
+    ) in report_lines(course)
 
 
 def test_an_artifact_linked_to_a_file_outside_the_course_is_refused(course, tmp_path):
@@ -67,4 +61,4 @@ def test_an_artifact_linked_to_a_file_outside_the_course_is_refused(course, tmp_
     assert (
         f"{ARTIFACTS}/walk_actor.onnx:1: error[path-escapes]: walk_actor.onnx links to "
         f"{target.resolve()}, outside the course"
-    ) in _lines(course)
+    ) in report_lines(course)

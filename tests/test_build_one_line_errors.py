@@ -15,26 +15,16 @@ from test_build_support import (
     ARTIFACTS,
     CHAPTER,
     REPO_ROOT,
-    copy_course,
     edit,
     line_of,
+    report_lines,
     run_cli,
 )
 
 from build_site import __main__ as cli
-from build_site import write
 
 MD = f"{CHAPTER}/chapter.md"
 META = f"{CHAPTER}/meta.yaml"
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache):
-    return copy_course(tmp_path / "course", warm_cache)
-
-
-def _lines(root) -> list[str]:
-    return write.check(root).report().splitlines()
 
 
 @pytest.mark.parametrize(
@@ -52,7 +42,7 @@ def test_a_malformed_seed_record_is_an_error_at_it(course, change, message):
     path = course / ARTIFACTS / "seeds" / "seed1" / "run.json"
     path.write_text(json.dumps(change(json.loads(path.read_text()))))
     rel = f"{ARTIFACTS}/seeds/seed1/run.json"
-    assert f"{rel}:1: error[artifact-malformed]: {message}" in _lines(course)
+    assert f"{rel}:1: error[artifact-malformed]: {message}" in report_lines(course)
 
 
 def test_a_claim_nested_a_thousand_deep_is_invalid_not_a_crash(course):
@@ -61,7 +51,7 @@ def test_a_claim_nested_a_thousand_deep_is_invalid_not_a_crash(course):
     assert (
         f"{META}:{line}: error[claim-invalid]: claim every-seed-walks: nested too "
         "deeply to evaluate: write the claim with fewer levels"
-    ) in _lines(course)
+    ) in report_lines(course)
 
 
 # -- lock ----------------------------------------------------------------------

@@ -49,6 +49,13 @@ def copy_course(dest: Path, warm_cache: Path | None = None) -> Path:
     return dest
 
 
+def report_lines(root: Path) -> list[str]:
+    """What `check` reports for a course, a line each."""
+    from build_site import write
+
+    return write.check(root).report().splitlines()
+
+
 def fixture_meta(root: Path = FIXTURE) -> dict:
     """The fixture chapter's meta.yaml: the reference run's numbers, the seeds, the
     claims."""

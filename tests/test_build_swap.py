@@ -4,16 +4,8 @@ and the next build removes what was left (issue 25)."""
 
 from __future__ import annotations
 
-import pytest
-from test_build_support import copy_course
-
 from build_site import __main__ as cli
 from build_site import write
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache):
-    return copy_course(tmp_path / "course", warm_cache)
 
 
 def _half_remove_then(error):

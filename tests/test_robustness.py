@@ -16,7 +16,6 @@ from test_build_support import (
     ARTIFACTS,
     CHAPTER,
     FIXTURE,
-    copy_course,
     line_of,
     parse_html,
 )
@@ -28,11 +27,6 @@ from build_site.values import format_value
 
 GRID = f"{ARTIFACTS}/robustness.json"
 MD = f"{CHAPTER}/chapter.md"
-
-
-@pytest.fixture
-def course(tmp_path, warm_cache) -> Path:
-    return copy_course(tmp_path / "course", warm_cache)
 
 
 def grid(root: Path) -> dict:

@@ -36,13 +36,6 @@ NEXT = 1.0
 can tell which of the two it is asked about."""
 
 
-@pytest.fixture(scope="module")
-def walk():
-    from walk_helpers import load_walk
-
-    return load_walk()
-
-
 class LinearTwinQ(nn.Module):
     """Twin critics with known outputs: Q_i(obs, a) = a . W_i + C_i[row], behind
     TwinQ's interface (a pair of [B, 1] values); autograd differentiates them."""

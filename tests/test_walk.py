@@ -36,6 +36,7 @@ from walk_helpers import (
     onnx_actions,
     onnx_metadata,
     run_walk,
+    start_as_from_a_terminal,
     walk_command,
 )
 
@@ -105,20 +106,6 @@ def read_csv(path: Path) -> tuple[str, list[dict]]:
     text = path.read_text()
     with open(path, newline="") as f:
         return text.splitlines()[0], list(csv.DictReader(f))
-
-
-def start_as_from_a_terminal(command: list[str]) -> subprocess.Popen:
-    """Start `command` with Ctrl-C at its default, as a shell's foreground job gets it.
-    Under `nohup ... &` the suite itself ignores SIGINT, and a child would inherit
-    that: Python then never raises KeyboardInterrupt, and walk.py's final phase could
-    not be interrupted at all."""
-    return subprocess.Popen(
-        command,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
 
 
 def interrupt_when(command: list[str], seen: str) -> subprocess.CompletedProcess:

@@ -10,22 +10,9 @@ from dataclasses import asdict
 
 import pytest
 import torch
-from walk_helpers import TINY, load_walk, walk_command
+from walk_helpers import TINY, walk_command
 
 from common.run_folder import MARKER
-
-
-@pytest.fixture(scope="module")
-def walk():
-    return load_walk()
-
-
-@pytest.fixture
-def keep_threads():
-    """train() sets torch's thread count; give the test process its own back."""
-    threads = torch.get_num_threads()
-    yield
-    torch.set_num_threads(threads)
 
 
 def with_flag(flag: str, value: str) -> list[str]:

@@ -15,22 +15,10 @@ from pathlib import Path
 
 import pytest
 import torch
-from walk_helpers import TINY, load_walk, run_walk, walk_command
+from walk_helpers import TINY, run_walk, start_as_from_a_terminal, walk_command
 
 from common import checkpoint as checkpoints
 from common.run_folder import MARKER
-
-
-@pytest.fixture(scope="module")
-def walk():
-    return load_walk()
-
-
-@pytest.fixture
-def keep_threads():
-    threads = torch.get_num_threads()
-    yield
-    torch.set_num_threads(threads)
 
 
 def refusal(walk, *argv: str) -> str:
@@ -42,13 +30,7 @@ def refusal(walk, *argv: str) -> str:
 
 def interrupted_at_first_eval(out: Path) -> subprocess.CompletedProcess:
     """A tiny run stopped by Ctrl-C right after its step-200 evaluation."""
-    proc = subprocess.Popen(
-        walk_command(out),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = start_as_from_a_terminal(walk_command(out))
     for line in proc.stdout:
         if "step    200/600" in line:
             proc.send_signal(signal.SIGINT)
@@ -279,13 +261,7 @@ def test_a_full_disk_names_the_file_and_keeps_the_last_checkpoint(
 def test_ctrl_c_while_importing_is_one_line(tmp_path):
     """SIGINT once torch's library is being loaded, long before any work."""
     out = tmp_path / "run"
-    proc = subprocess.Popen(
-        walk_command(out),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = start_as_from_a_terminal(walk_command(out))
     maps = Path(f"/proc/{proc.pid}/maps")
     deadline = time.monotonic() + 60
     while "libtorch" not in maps.read_text() and time.monotonic() < deadline:

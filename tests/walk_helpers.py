@@ -4,6 +4,7 @@ line, and the exported actor run through onnxruntime."""
 from __future__ import annotations
 
 import importlib.util
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -94,4 +95,18 @@ def ignores_velocity(act, rng: np.random.Generator) -> tuple[bool, bool]:
     return (
         bool(np.array_equal(base, act(moved_velocity))),
         bool(not np.allclose(base, act(moved_joints))),
+    )
+
+
+def start_as_from_a_terminal(command: list[str]) -> subprocess.Popen:
+    """Start `command` with Ctrl-C at its default, as a shell's foreground job gets it.
+    Under `nohup ... &` the suite itself ignores SIGINT, and a child would inherit
+    that: Python then never raises KeyboardInterrupt, and walk.py's final phase could
+    not be interrupted at all."""
+    return subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
