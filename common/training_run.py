@@ -19,6 +19,7 @@ import json
 import os
 import platform
 import signal
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
@@ -33,7 +34,7 @@ from common.formats import actor_onnx, run_record
 from common.formats import rollout as rollout_format
 from common.onnx_policy import onnx_policy
 from common.provenance import code_hashes, sha256_of, versions
-from common.run_folder import claim, out_path, shown, swap_in
+from common.run_folder import RunFolderError, claim, out_path, shown, swap_in
 from common.run_output import Log, ProgressLine, cpu_ticks
 from common.stats import aggregate, rank_of
 
@@ -117,7 +118,7 @@ class TrainingRun:
                 self.cfg.resume,
                 self.cfg.fresh,
             )
-        except ValueError as e:
+        except RunFolderError as e:
             self._restore_handlers()
             raise RunError(str(e)) from None
         return self
@@ -489,8 +490,6 @@ def describe(e: Exception) -> str:
 
 
 def command_line(program: Path, root: Path) -> str:
-    import sys
-
     return " ".join(["python", shown(program.resolve(), root), *sys.argv[1:]])
 
 
