@@ -12,8 +12,6 @@ from __future__ import annotations
 import numpy as np
 from scipy import stats
 
-from .envs.quadruped.config import EPISODE_STEPS
-
 TRIM = 0.25
 """Fraction cut from each end for the interquartile mean."""
 CONFIDENCE = 0.95
@@ -65,21 +63,21 @@ def describe(values) -> dict:
     }
 
 
-def aggregate(summaries: list[dict]) -> dict:
+def aggregate(summaries: list[dict], measures: tuple[str, ...] = MEASURES) -> dict:
     """docs/artifacts.md's Aggregate of EpisodeStats.summary() dicts, one per held-out
-    start."""
+    start, describing each of `measures` (an Outcome's; the quadruped's by default)."""
     if not summaries:
         raise ValueError("an Aggregate needs at least one episode")
-    stays_up = sum(
-        1 for s in summaries if not s["terminated"] and s["length"] >= EPISODE_STEPS
-    )
+    # An episode ends by termination (a fall) or at its env's time limit, so one that
+    # did not terminate reached that limit, whatever its env's episode length.
+    stays_up = sum(1 for s in summaries if not s["terminated"])
     out = {
         "episodes": len(summaries),
         "stays_up": stays_up,
         "stays_up_frac": stays_up / len(summaries),
         "length_mean": float(np.mean([s["length"] for s in summaries])),
     }
-    for key in MEASURES:
+    for key in measures:
         out[key] = describe([s[key] for s in summaries])
     out["per_start"] = [dict(s) for s in summaries]
     return out

@@ -9,6 +9,8 @@ kept as snapshots, and the run record that vouches for every file by its sha256.
 
 A chapter hands in what only it knows as a `Measures`: how to export its actor, how to
 evaluate a policy on held-out starts, how to record the hero episode, and its baselines.
+What the episodes are judged by (metres walked, seconds balanced) is its env's Outcome
+(common/envs/__init__.py).
 """
 
 from __future__ import annotations
@@ -30,17 +32,16 @@ import torch
 
 from common import checkpoint as checkpoints
 from common.atomic import atomic_write_text
+from common.envs import robot_for_dir
 from common.formats import actor_onnx, run_record
 from common.formats import rollout as rollout_format
 from common.onnx_policy import onnx_policy
+from common.outcome import Outcome
 from common.provenance import code_hashes, sha256_of, versions
 from common.run_folder import RunFolderError, claim, out_path, shown, swap_in
 from common.run_output import Log, ProgressLine, cpu_ticks
 from common.stats import aggregate, rank_of
 
-WALKS_AT = 0.5
-"""Metres: an evaluation whose mean forward distance is beyond this counts as
-walking."""
 RESUME_MAY_CHANGE = ("resume", "fresh", "threads", "out")
 """Flags a resumed run may give differently: they do not change what it computes
 (a run folder may be moved before it is resumed)."""
@@ -100,6 +101,7 @@ class TrainingRun:
     def __init__(self, cfg, program: Path, root: Path, measures: Measures, header: str):
         self.cfg, self.program, self.root, self.measures = cfg, program, root, measures
         self.header = header
+        self.outcome = robot_for_dir(measures.env_dir).outcome
         self.parts: dict[str, object] = {}
         self.state = RunState(command=command_line(program, root))
         self.stop_signal: int | None = None
@@ -182,7 +184,9 @@ class TrainingRun:
                 },
             }
         )
-        self.log(eval_line(step, self.cfg.total_steps, agg), self.progress)
+        self.log(
+            eval_line(step, self.cfg.total_steps, agg, self.outcome), self.progress
+        )
         self._checkpoint(step, obs)
 
     def end_step(self, step: int, obs: np.ndarray) -> None:
@@ -212,31 +216,32 @@ class TrainingRun:
         self._export(onnx_path, cfg.total_steps)
         final, hero = self._measure(onnx_path, stage / rollout_format.FILE, seeds)
         self._record_evaluation(cfg.total_steps, final, hero)
+        o = self.outcome
         log(
-            eval_line(cfg.total_steps, cfg.total_steps, final)
+            eval_line(cfg.total_steps, cfg.total_steps, final, o)
             + f"  (final: {actor_onnx.FILE})"
         )
-        distances = [s["forward_distance"] for s in final["per_start"]]
-        rank = rank_of(hero["forward_distance"], distances)
+        rank = rank_of(hero[o.measure], [s[o.measure] for s in final["per_start"]])
         log(
-            f"hero (the first held-out start, seed {seeds[0]}): fwd_dist "
-            f"{hero['forward_distance']:+.3f}m, {rank} of {len(seeds)} by distance"
+            f"hero (the first held-out start, seed {seeds[0]}): {o.label} "
+            f"{hero[o.measure]:+.3f}{o.unit}, {rank} of {len(seeds)} by {o.label}"
         )
         baselines = {
-            name: aggregate(s) for name, s in self.measures.baselines(seeds).items()
+            name: aggregate(s, o.measures)
+            for name, s in self.measures.baselines(seeds).items()
         }
         log(
             f"baselines on the same {len(seeds)} held-out starts, by the same "
             "evaluate():"
         )
         for name, agg in {**baselines, "learned": final}.items():
-            d = agg["forward_distance"]
+            d = agg[o.measure]
             log(
-                f"  {name:<8} fwd_dist {d['mean']:+.3f} ± {d['sd']:.3f}m  return "
-                f"{agg['episode_return']['mean']:6.1f}  stays up {agg['stays_up']}/"
-                f"{agg['episodes']}"
+                f"  {name:<8} {o.label} {d['mean']:+.3f} ± {d['sd']:.3f}{o.unit}  "
+                f"return {agg['episode_return']['mean']:6.1f}  "
+                f"stays up {agg['stays_up']}/{agg['episodes']}"
             )
-        log(emergence_line(state.emergence, cfg.total_steps))
+        log(emergence_line(state.emergence, cfg.total_steps, o))
         wall = state.elapsed + time.perf_counter() - t_finish
         self._count_ticks(ticks)
         steal = state.steal_ticks / state.total_ticks if state.total_ticks else None
@@ -245,8 +250,10 @@ class TrainingRun:
             f"({cfg.total_steps / wall:.0f} env steps/s)"
             + (f", CPU steal {steal:.1%}" if steal is not None else "")
         )
-        write_csv(stage / run_record.CURVE_FILE, run_record.CURVE_COLUMNS, state.curve)
-        write_csv(stage / run_record.EVALS_FILE, run_record.EVALS_COLUMNS, state.evals)
+        curve_columns = run_record.curve_columns(o.measure)
+        write_csv(stage / run_record.CURVE_FILE, curve_columns, state.curve)
+        evals_columns = run_record.evals_columns(final["per_start"][0])
+        write_csv(stage / run_record.EVALS_FILE, evals_columns, state.evals)
         atomic_write_text(stage / run_record.LOG_FILE, "\n".join(log.lines) + "\n")
         record = self._record(final, hero, rank, seeds, baselines, wall, steal)
         atomic_write_text(stage / run_record.FILE, json.dumps(record, indent=2) + "\n")
@@ -286,22 +293,16 @@ class TrainingRun:
                 f"{onnx_path}: the hero start's episode differs between the "
                 f"batched evaluation and the recording"
             )
-        return aggregate(summaries), hero["summary"]
+        return aggregate(summaries, self.outcome.measures), hero["summary"]
 
     def _record_evaluation(self, step: int, agg: dict, hero: dict) -> None:
-        self.state.curve.append(curve_row(step, agg, hero))
-        per_start = run_record.EVALS_COLUMNS[3:]
+        o = self.outcome
+        self.state.curve.append(curve_row(step, agg, hero, o.measure))
         self.state.evals.extend(
-            {
-                "step": step,
-                "start": i,
-                **{k: s[k] for k in per_start},
-                "seed": s["seed"],
-            }
-            for i, s in enumerate(agg["per_start"])
+            {"step": step, "start": i, **s} for i, s in enumerate(agg["per_start"])
         )
-        walks = agg["forward_distance"]["mean"] > WALKS_AT
-        if self.state.emergence is None and walks:
+        learned = agg[o.measure]["mean"] > o.learned_above
+        if self.state.emergence is None and learned:
             self.state.emergence = step
 
     def _count_ticks(self, since) -> None:
@@ -507,44 +508,39 @@ def write_csv(path: Path, columns, rows: list[dict]) -> None:
     atomic_write_text(path, text.getvalue())
 
 
-def curve_row(step: int, agg: dict, hero: dict) -> dict:
-    d, r = agg["forward_distance"], agg["episode_return"]
+def curve_row(step: int, agg: dict, hero: dict, measure: str) -> dict:
+    """One row of training_curve.csv, in run_record.curve_columns(measure)."""
+    d, r = agg[measure], agg["episode_return"]
     return {
         "step": step,
         "episodes": agg["episodes"],
-        "forward_distance_mean": d["mean"],
-        "forward_distance_sd": d["sd"],
-        "forward_distance_iqm": d["iqm"],
-        "forward_distance_iqm_low": d["iqm_low"],
-        "forward_distance_iqm_high": d["iqm_high"],
+        **{
+            f"{measure}_{k}": d[k] for k in ("mean", "sd", "iqm", "iqm_low", "iqm_high")
+        },
         "episode_return_mean": r["mean"],
         "episode_return_sd": r["sd"],
         "stays_up_frac": agg["stays_up_frac"],
         "length_mean": agg["length_mean"],
-        "hero_forward_distance": hero["forward_distance"],
+        f"hero_{measure}": hero[measure],
         "hero_length": hero["length"],
         "hero_terminated": hero["terminated"],
     }
 
 
-def eval_line(step: int, total: int, agg: dict) -> str:
-    """One evaluation's line: mean ± sd of the distance, its IQM interval, how many
+def eval_line(step: int, total: int, agg: dict, outcome: Outcome) -> str:
+    """One evaluation's line: mean ± sd of the outcome, its IQM interval, how many
     starts stayed up, and the mean return."""
-    d = agg["forward_distance"]
+    d, u = agg[outcome.measure], outcome.unit
     return (
-        f"step {step:>6}/{total}  fwd_dist {d['mean']:+.3f} ± {d['sd']:.3f}m "
+        f"step {step:>6}/{total}  {outcome.label} {d['mean']:+.3f} ± {d['sd']:.3f}{u} "
         f"(IQM {d['iqm']:+.3f} [{d['iqm_low']:+.3f}, {d['iqm_high']:+.3f}])  "
         f"stays up {agg['stays_up']}/{agg['episodes']}  "
         f"return {agg['episode_return']['mean']:6.1f}"
     )
 
 
-def emergence_line(emergence: int | None, total_steps: int) -> str:
+def emergence_line(emergence: int | None, total_steps: int, outcome: Outcome) -> str:
+    level = f"(mean {outcome.label} > {outcome.learned_above}{outcome.unit})"
     if emergence:
-        return (
-            f"gait emergence: walks (mean fwd > {WALKS_AT}m) at {emergence} env steps"
-        )
-    return (
-        f"gait emergence: does not walk (mean fwd > {WALKS_AT}m) within "
-        f"{total_steps} env steps"
-    )
+        return f"emergence: {outcome.learned} {level} at {emergence} env steps"
+    return f"emergence: never {outcome.learned} {level} within {total_steps} env steps"

@@ -39,11 +39,12 @@ TOLERANCE = 1e-6
 """Largest |ONNX action - recorded action| accepted (float32 output, float64 record)."""
 
 
-def observations(qpos_rows, qvel_rows) -> np.ndarray:
-    """The env's observation of each recorded state, as QuadrupedEnv computes it."""
-    from common.envs.quadruped import QuadrupedEnv
+def observations(spec: dict, qpos_rows, qvel_rows) -> np.ndarray:
+    """The observation of each recorded state, as the env that exported `spec`
+    computes it."""
+    from common.envs import env_for_spec
 
-    env = QuadrupedEnv()
+    env = env_for_spec(spec)
     out = np.empty((len(qpos_rows), env.OBS_DIM))
     for i, (q, v) in enumerate(zip(qpos_rows, qvel_rows)):
         env.data.qpos[:], env.data.qvel[:] = q, v
@@ -152,7 +153,9 @@ def validate(data: bytes, rollout: dict, expected_step: int | None = None) -> li
     if out:
         return out
     n = min(CHECK_STEPS, rollout["steps"])
-    obs = observations(rollout["qpos"][:n], rollout["qvel"][:n]).astype(np.float32)
+    obs = observations(spec, rollout["qpos"][:n], rollout["qvel"][:n]).astype(
+        np.float32
+    )
     try:
         session = ort.InferenceSession(data, providers=["CPUExecutionProvider"])
         [actions] = session.run([OUTPUT], {INPUT: obs})

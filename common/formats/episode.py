@@ -10,25 +10,13 @@ from __future__ import annotations
 
 import math
 
-SUMMARY_KEYS = (
-    "seed",
-    "forward_distance",
-    "mean_forward_velocity",
-    "episode_return",
-    "length",
-    "terminated",
-)
-NUMBER_KEYS = ("forward_distance", "mean_forward_velocity", "episode_return")
+SUMMARY_KEYS = ("seed", "length", "terminated")
+"""Every env's summary has these; each of its other fields is a finite number."""
 STAT_KEYS = ("mean", "sd", "median", "iqm", "iqm_low", "iqm_high", "min", "max")
 MEASURES = ("forward_distance", "episode_return")
-AGGREGATE_KEYS = (
-    "episodes",
-    "stays_up",
-    "stays_up_frac",
-    "length_mean",
-    *MEASURES,
-    "per_start",
-)
+"""The quadruped's Outcome measures (common/envs/__init__.py), the default below until
+every caller names its env's."""
+AGGREGATE_KEYS = ("episodes", "stays_up", "stays_up_frac", "length_mean", "per_start")
 
 
 def is_number(v) -> bool:
@@ -40,16 +28,18 @@ def is_int(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
-def summary_problems(where: str, s) -> list[str]:
+def summary_problems(where: str, s, measures: tuple[str, ...] = MEASURES) -> list[str]:
+    """An episode summary's shape: the common keys, the `measures` its Aggregates
+    describe, and a finite number in every other field."""
     if not isinstance(s, dict):
         return [f"{where} must be an episode summary object"]
-    missing = [k for k in SUMMARY_KEYS if k not in s]
+    missing = [k for k in (*SUMMARY_KEYS, *measures) if k not in s]
     if missing:
         return [f"{where} lacks {', '.join(missing)}"]
     out = [
-        f"{where}.{k} must be a finite number, got {s[k]!r}"
-        for k in NUMBER_KEYS
-        if not is_number(s[k])
+        f"{where}.{k} must be a finite number, got {v!r}"
+        for k, v in s.items()
+        if k not in SUMMARY_KEYS and not is_number(v)
     ]
     if not (is_int(s["length"]) and s["length"] > 0):
         out.append(f"{where}.length must be a positive integer, got {s['length']!r}")
@@ -58,11 +48,14 @@ def summary_problems(where: str, s) -> list[str]:
     return out
 
 
-def aggregate_problems(where: str, a, episodes: int | None = None) -> list[str]:
+def aggregate_problems(
+    where: str, a, episodes: int | None = None, measures: tuple[str, ...] = MEASURES
+) -> list[str]:
     """An Aggregate's shape; `episodes`, when given, is the count it must hold."""
+    keys = (*AGGREGATE_KEYS[:-1], *measures, AGGREGATE_KEYS[-1])
     if not isinstance(a, dict):
-        return [f"{where} must be an Aggregate object ({', '.join(AGGREGATE_KEYS)})"]
-    missing = [k for k in AGGREGATE_KEYS if k not in a]
+        return [f"{where} must be an Aggregate object ({', '.join(keys)})"]
+    missing = [k for k in keys if k not in a]
     if missing:
         return [f"{where} lacks {', '.join(missing)}"]
     n = a["episodes"]
@@ -87,7 +80,7 @@ def aggregate_problems(where: str, a, episodes: int | None = None) -> list[str]:
         out.append(
             f"{where}.length_mean must be a finite number, got {a['length_mean']!r}"
         )
-    for m in MEASURES:
+    for m in measures:
         stats = a[m]
         if not isinstance(stats, dict):
             out.append(f"{where}.{m} must map {', '.join(STAT_KEYS)} to numbers")
@@ -103,5 +96,5 @@ def aggregate_problems(where: str, a, episodes: int | None = None) -> list[str]:
         out.append(f"{where}.per_start must list {n} episode summaries, has {got}")
     else:
         for i, s in enumerate(starts):
-            out += summary_problems(f"{where}.per_start[{i}]", s)
+            out += summary_problems(f"{where}.per_start[{i}]", s, measures)
     return out

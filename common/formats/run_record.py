@@ -11,7 +11,7 @@ docs/artifacts.md; `validate` checks the record's own shape, the caller the file
 from __future__ import annotations
 
 from . import actor_onnx, rollout
-from .episode import aggregate_problems, is_int, is_number, summary_problems
+from .episode import MEASURES, aggregate_problems, is_int, is_number, summary_problems
 
 FORMAT = "zero2robot-run/2"
 FILE = "run.json"
@@ -22,22 +22,33 @@ SNAPSHOTS_DIR = "snapshots"
 HASHED_ARTIFACTS = (actor_onnx.FILE, rollout.FILE, CURVE_FILE, EVALS_FILE, LOG_FILE)
 """The files `artifact_sha256` must name (snapshots carry their own hashes)."""
 BASELINES = ("stand", "random", "trot")
-CURVE_COLUMNS = (
-    "step",
-    "episodes",
-    "forward_distance_mean",
-    "forward_distance_sd",
-    "forward_distance_iqm",
-    "forward_distance_iqm_low",
-    "forward_distance_iqm_high",
-    "episode_return_mean",
-    "episode_return_sd",
-    "stays_up_frac",
-    "length_mean",
-    "hero_forward_distance",
-    "hero_length",
-    "hero_terminated",
-)
+"""The quadruped's baselines, the default below until every caller names its env's."""
+
+
+def curve_columns(measure: str) -> tuple[str, ...]:
+    """training_curve.csv's header for a run judged by `measure` (its env's
+    Outcome)."""
+    stats = ("mean", "sd", "iqm", "iqm_low", "iqm_high")
+    return (
+        "step",
+        "episodes",
+        *(f"{measure}_{k}" for k in stats),
+        "episode_return_mean",
+        "episode_return_sd",
+        "stays_up_frac",
+        "length_mean",
+        f"hero_{measure}",
+        "hero_length",
+        "hero_terminated",
+    )
+
+
+def evals_columns(summary: dict) -> tuple[str, ...]:
+    """training_evals.csv's header: step, start, then the episode summary's fields."""
+    return ("step", "start", *summary)
+
+
+CURVE_COLUMNS = curve_columns("forward_distance")
 """training_curve.csv: one row per evaluation, the curve points then the final."""
 EVALS_COLUMNS = (
     "step",
@@ -113,8 +124,11 @@ def _snapshot_problems(snaps, total_steps) -> list[str]:
     return out
 
 
-def validate(run) -> list[str]:
-    """Problems with the record's own fields (not yet with the files it names)."""
+def validate(
+    run, measures: tuple[str, ...] = MEASURES, baselines: tuple[str, ...] = BASELINES
+) -> list[str]:
+    """Problems with the record's own fields (not yet with the files it names), for a
+    run whose env's Outcome describes `measures` and whose env has `baselines`."""
     if not isinstance(run, dict) or run.get("format") != FORMAT:
         got = run.get("format") if isinstance(run, dict) else type(run).__name__
         return [f"not a {FORMAT} record (format is {got!r})"]
@@ -133,13 +147,14 @@ def validate(run) -> list[str]:
     problems = _evaluation_problems(run.get("evaluation"))
     out += problems
     final_n = None if problems else run["evaluation"]["final_episodes"]
-    out += aggregate_problems("final", run.get("final"), final_n)
-    baselines = run.get("baselines")
-    if not isinstance(baselines, dict):
-        out.append(f"baselines must map {', '.join(BASELINES)} to Aggregates")
+    out += aggregate_problems("final", run.get("final"), final_n, measures)
+    found = run.get("baselines")
+    if not isinstance(found, dict):
+        out.append(f"baselines must map {', '.join(baselines)} to Aggregates")
     else:
-        for name in BASELINES:
-            out += aggregate_problems(f"baselines.{name}", baselines.get(name), final_n)
+        for name in baselines:
+            agg = found.get(name)
+            out += aggregate_problems(f"baselines.{name}", agg, final_n, measures)
     hero = run.get("hero")
     if not (
         isinstance(hero, dict)
@@ -151,7 +166,7 @@ def validate(run) -> list[str]:
     else:
         if not 1 <= hero["rank_by_distance"] <= hero["of"]:
             out.append(f"hero.rank_by_distance must be 1..{hero['of']}")
-        out += summary_problems("hero.summary", hero.get("summary"))
+        out += summary_problems("hero.summary", hero.get("summary"), measures)
     if total is not None:
         out += _snapshot_problems(run.get("snapshots"), total)
     named = run.get("artifact_sha256")
