@@ -9,6 +9,7 @@ as it goes, so every error in it is found, but the writer will not write it.
 
 from __future__ import annotations
 
+import difflib
 import re
 import textwrap
 from collections.abc import Callable
@@ -316,25 +317,69 @@ def _directive(page: _Page, d: Directive, found: Scan) -> str | None:
     return kind.render(page, d, level)
 
 
+REUSE_OPTION = "same-as="
+"""`::: code walk.py#update same-as=ch2.2_sac/sac.py#update`: the panel's region must
+be, byte for byte, that region of another chapter of the course."""
+
+
 def _code(page: _Page, d: Directive) -> str | None:
     ch, diags, md = page.chapter, page.diags, page.chapter.md_path
-    if len(d.args) != 1:
+    options = d.args[1:]
+    if not 1 <= len(d.args) <= 2 or any(
+        not o.startswith(REUSE_OPTION) for o in options
+    ):
         diags.error(
             md,
             d.line,
             "directive-args",
-            "write `::: code <file>#<region>` (or `::: code <file>` for all of it)",
+            "write `::: code <file>#<region>` (or `::: code <file>` for all of it), "
+            f"optionally followed by `{REUSE_OPTION}<chapter>/<file>#<region>`",
         )
         return None
-    target, _, name = d.args[0].partition("#")
-    rel = Path(target)
+    found = _region(page, ch, d.args[0], d)
+    if found is None:
+        return None
+    key, region, path = found
+    same_as = None
+    if options:
+        same_as = _same_as(page, region, options[0].removeprefix(REUSE_OPTION), d)
+        if same_as is None:
+            return None
+    page.shown.setdefault(key, (region, md, d.line))
+    named = "#" in key
+    first, last = (
+        (region.first_line + 1, region.last_line - 1)
+        if named
+        else (1, region.last_line)
+    )
+    code = highlight(textwrap.dedent(region.text), lexer_for(path), page.figures)
+    return page.macros.code_panel(
+        key=key,
+        short=region.short,
+        sha256=region.sha256,
+        first=first,
+        last=last,
+        anchor=code_anchor(key),
+        code=code,
+        same_as=same_as,
+    )
+
+
+def _region(
+    page: _Page, ch: Chapter, target: str, d: Directive
+) -> tuple[str, Region, Path] | None:
+    """`file#region` (or a whole `file`) of chapter `ch`: its key, the region and the
+    file's path; None after reporting why it cannot be shown."""
+    diags, md = page.diags, page.chapter.md_path
+    file, _, name = target.partition("#")
+    rel = Path(file)
     path = (ch.folder / rel).resolve()
     if rel.is_absolute() or not path.is_relative_to(ch.folder.resolve()):
         diags.error(
             md,
             d.line,
             "path-escapes",
-            f"{target} is outside the chapter folder; code panels show files "
+            f"{file} is outside the chapter folder; code panels show files "
             f"of {diags.rel(ch.folder)}/ only",
         )
         return None
@@ -343,7 +388,7 @@ def _code(page: _Page, d: Directive) -> str | None:
             md,
             d.line,
             "file-missing",
-            f"{target} does not exist in {diags.rel(ch.folder)}/",
+            f"{file} does not exist in {diags.rel(ch.folder)}/",
         )
         return None
     if path not in page.files:
@@ -364,25 +409,58 @@ def _code(page: _Page, d: Directive) -> str | None:
             md,
             d.line,
             "region-missing",
-            f"{target} has no region {name!r} (it has: "
+            f"{file} has no region {name!r} (it has: "
             f"{', '.join(names) or 'none'}); mark it with `# ANCHOR: {name}` ... `# "
             f"ANCHOR_END: {name}`",
         )
         return None
-    page.shown.setdefault(key, (region, md, d.line))
-    first, last = (
-        (region.first_line + 1, region.last_line - 1) if name else (1, region.last_line)
-    )
-    code = highlight(textwrap.dedent(region.text), lexer_for(path), page.figures)
-    return page.macros.code_panel(
-        key=key,
-        short=region.short,
-        sha256=region.sha256,
-        first=first,
-        last=last,
-        anchor=code_anchor(key),
-        code=code,
-    )
+    return key, region, path
+
+
+def _same_as(page: _Page, region: Region, source: str, d: Directive) -> dict | None:
+    """The chapter and region `source` (`<chapter>/<file>#<region>`) names, checked to
+    hold exactly `region`'s text; what the panel says about it, or None after
+    reporting (with the diff, when the two differ)."""
+    diags, md = page.diags, page.chapter.md_path
+    name, _, target = source.partition("/")
+    chapters = {c.name: c for c in page.course.chapters}
+    if name not in chapters or name == page.chapter.name or "#" not in target:
+        others = ", ".join(c for c in chapters if c != page.chapter.name) or "none"
+        diags.error(
+            md,
+            d.line,
+            "reuse-source",
+            f"{REUSE_OPTION}{source} must name another chapter of the course and a "
+            f"region of one of its files, as <chapter>/<file>#<region> (chapters: "
+            f"{others})",
+        )
+        return None
+    found = _region(page, chapters[name], target, d)
+    if found is None:
+        return None
+    _, original, _ = found
+    if original.text != region.text:
+        diff = difflib.unified_diff(
+            original.text.split("\n"),
+            region.text.split("\n"),
+            f"{name}/{target}",
+            region.key,
+            lineterm="",
+        )
+        diags.error(
+            md,
+            d.line,
+            "reuse-differs",
+            f"{region.key} says it is {name}/{target}, but the two differ:\n"
+            + "\n".join(diff),
+        )
+        return None
+    source_chapter = chapters[name]
+    return {
+        "chapter": source_chapter.number or source_chapter.title,
+        "key": target,
+        "href": f"../{name}/index.html#{code_anchor(target)}",
+    }
 
 
 def _unique_ids(page: _Page, name: str, svg: str) -> str:

@@ -1,0 +1,96 @@
+"""A code panel that says it is another chapter's region (`same-as=`): the builder
+checks the two are byte for byte the same, fails with the diff when they are not, and
+the page says where the code comes from, with the shared sha256 and a link."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+from test_build_support import CHAPTER, report_lines
+
+from build_site import write
+
+SECOND = "chapters/ch1_fixture"
+PANEL = "::: code walk.py#policy same-as=ch0_fixture/walk.py#policy"
+
+
+def reuse(course, directive: str = PANEL, edit=None):
+    """Give the second chapter a copy of the first's walk.py (edited by `edit`) and a
+    panel written as `directive`; returns the line it is on."""
+    script = course / SECOND / "walk.py"
+    shutil.copy(course / CHAPTER / "walk.py", script)
+    if edit is not None:
+        script.write_text(edit(script.read_text()))
+    md = course / SECOND / "chapter.md"
+    text = md.read_text()
+    md.write_text(
+        text.replace("## What comes next", f"{directive}\n\n## What comes next")
+    )
+    return md.read_text().splitlines().index(directive) + 1
+
+
+def panel_sha256(html: str, anchor: str) -> str:
+    """The full sha256 a code panel's caption carries."""
+    caption = html[html.index(f'id="{anchor}"') :]
+    return re.search(r'title="sha256 ([0-9a-f]{64})"', caption)[1]
+
+
+def test_an_identical_region_is_shown_with_its_source_and_one_sha256(course):
+    reuse(course)
+    diags, _ = write.lock(course)
+    assert not diags.failed(), diags.report()
+    diags = write.build(course, course / "site", strict=True)
+    assert not diags.failed(), diags.report()
+    html = (course / "site" / "ch1_fixture" / "index.html").read_text()
+    panel = html[html.index('id="code-walk-py-policy"') :]
+    panel = panel[: panel.index("</figcaption>")]
+    assert 'href="../ch0_fixture/index.html#code-walk-py-policy"' in panel
+    assert "the same code as" in panel and "chapter 0" in panel
+    source = (course / "site" / "ch0_fixture" / "index.html").read_text()
+    shared = panel_sha256(source, "code-walk-py-policy")
+    assert panel_sha256(html, "code-walk-py-policy") == shared
+    assert f"sha256 {shared}" in panel
+
+
+def test_a_region_that_differs_fails_the_build_with_the_diff(course):
+    line = reuse(
+        course,
+        edit=lambda t: t.replace("# ANCHOR: policy\n", "# ANCHOR: policy\n# x\n"),
+    )
+    lines = report_lines(course)
+    where = f"{SECOND}/chapter.md:{line}: error[reuse-differs]: "
+    first = next(i for i, x in enumerate(lines) if x.startswith(where))
+    assert "says it is ch0_fixture/walk.py#policy, but the two differ" in lines[first]
+    assert "    +# x" in lines[first + 1 :]
+
+
+def test_a_source_that_is_not_another_chapters_region_is_refused(course):
+    for option in (
+        "same-as=ch9_missing/walk.py#policy",
+        "same-as=ch1_fixture/walk.py#policy",  # itself
+        "same-as=ch0_fixture/walk.py",  # a whole file, not a region
+    ):
+        line = reuse(course, f"::: code walk.py#policy {option}")
+        assert any(
+            x.startswith(f"{SECOND}/chapter.md:{line}: error[reuse-source]: ")
+            and "chapters: ch0_fixture" in x
+            for x in report_lines(course)
+        ), option
+        md = course / SECOND / "chapter.md"
+        md.write_text(md.read_text().replace(f"::: code walk.py#policy {option}\n", ""))
+
+
+def test_a_missing_source_region_or_a_stray_option_is_named(course):
+    line = reuse(course, "::: code walk.py#policy same-as=ch0_fixture/walk.py#gone")
+    assert any(
+        x.startswith(f"{SECOND}/chapter.md:{line}: error[region-missing]: walk.py")
+        and "'gone'" in x
+        for x in report_lines(course)
+    )
+    md = course / SECOND / "chapter.md"
+    md.write_text(md.read_text().replace("same-as=ch0_fixture/walk.py#gone", "like=x"))
+    assert any(
+        x.startswith(f"{SECOND}/chapter.md:{line}: error[directive-args]: ")
+        for x in report_lines(course)
+    )
