@@ -1,5 +1,7 @@
 # Chapter 2.5's exercises (format: docs/authoring.md). Numbers come from exercise_runs,
-# the results/<id>.json files that checks.py writes after a full run of its sweep.
+# the results/<id>.json files that the author's step, record.py, writes after a full run
+# of its sweep; `minutes` is that sweep's wall clock, the time of the reader's `command`.
+# The reader's `check` judges the runs their `command` wrote and writes nothing.
 - id: ex1
   title: Does the gait emerge on every seed?
   question: |
