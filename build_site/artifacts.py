@@ -106,7 +106,9 @@ def load_artifacts(
             for snap in run["snapshots"]:
                 _check_snapshot(folder, snap, model, diags)
     curve = (
-        _csv(folder / CURVE, R.CURVE_COLUMNS, diags, "step") if CURVE in found else None
+        _csv(folder / CURVE, R.CURVE_COLUMNS, diags, R.CURVE_KEY)
+        if CURVE in found
+        else None
     )
     evals = (
         _csv(folder / EVALS, R.EVALS_COLUMNS, diags, None) if EVALS in found else None

@@ -294,8 +294,17 @@ def curve_svg(
         )
     parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
     title, desc = _describe(rows, stand, trot, emergence_step)
+    # the plot's mapping, for curves the page draws over this one (player-yours.js)
+    mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
+    mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
     return shell(
-        "training-curve-svg", WIDTH, HEIGHT, title, desc, "\n".join(parts) + "\n"
+        "training-curve-svg",
+        WIDTH,
+        HEIGHT,
+        title,
+        desc,
+        "\n".join(parts) + "\n",
+        data=mapping,
     )
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 
-from . import hero, vendor
+from . import hero, vendor, yours
 
 STATIC = Path(__file__).with_name("static")
 LIVE_CODE = [
@@ -189,15 +189,22 @@ class Snapshot:
     rollout: dict
 
 
-def read_snapshots(
-    artifacts_dir: Path, spec: dict, model: mujoco.MjModel
-) -> tuple[list[Snapshot], int | None]:
-    """The run's snapshots (none for a v1 run record) and its total_steps (the final
-    policy's step), each rollout checked like the hero's."""
+def read_run(artifacts_dir: Path) -> dict | None:
+    """The run's record, run.json, or None for a folder without one."""
     run_path = artifacts_dir / "run.json"
     if not run_path.is_file():
+        return None
+    return json.loads(run_path.read_text(encoding="utf-8"))
+
+
+def read_snapshots(
+    artifacts_dir: Path, run: dict | None, spec: dict, model: mujoco.MjModel
+) -> tuple[list[Snapshot], int | None]:
+    """The snapshots of `run` (none for a v1 run record) and its total_steps (the final
+    policy's step), each rollout checked like the hero's."""
+    if run is None:
         return [], None
-    run = json.loads(run_path.read_text(encoding="utf-8"))
+    run_path = artifacts_dir / "run.json"
     out = []
     for i, entry in enumerate(run.get("snapshots") or []):
         try:
@@ -255,7 +262,8 @@ def player_context(
     mjcf_text = mjcf_path.read_text(encoding="utf-8")
     model = mujoco.MjModel.from_xml_string(mjcf_text)
     _check_rollout(rollout, spec, model, rollout_path)
-    snapshots, total_steps = read_snapshots(artifacts_dir, spec, model)
+    run = read_run(artifacts_dir)
+    snapshots, total_steps = read_snapshots(artifacts_dir, run, spec, model)
 
     chapter = chapter_dir.name
     assets: dict[str, bytes] = {}
@@ -315,6 +323,7 @@ def player_context(
         "ort_loader": runtimes["ort-wasm-simd-threaded.mjs"],
         "ort_wasm": runtimes["ort-wasm-simd-threaded.wasm"],
         "ort_file": runtimes[vendor.ORT_FILE_SCRIPT],
+        "yours": yours.manifest(spec, run),
     }
     recorded = recorded_data(model, rollout, spec)
     return {
@@ -370,6 +379,7 @@ def assets() -> list[tuple[Path, str]]:
     each chapter's live-data script comes with its player_context as `player_assets`."""
     return [
         (STATIC / "player.js", "player.js"),
+        (STATIC / "player-yours.js", "player-yours.js"),
         (STATIC / "player.css", "player.css"),
         *LIVE_CODE,
     ]

@@ -99,7 +99,8 @@ def test_the_check_command_without_runs_fails_at_once_and_writes_nothing(tmp_pat
         timeout=300,
     )
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "runs/ex1/seed0: no finished run there" in proc.stdout
+    assert "\nruns/ex1/seed0: no finished run there\n" in proc.stdout
+    assert "During handling" not in proc.stdout
     assert "python tools/sweep.py sweeps/ex1.yaml" in proc.stdout
     # nothing trained: neither the reader's folder nor the author's appeared
     assert not (measure.READER_RUNS / "ex1").exists()

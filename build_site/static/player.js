@@ -468,6 +468,7 @@
       self.snapshots[String(s.step)] = s;
     });
     this.policies = {}; // key -> promise of a loaded policy, once Live has run it
+    this.own = {}; // key -> a policy the reader brought (addPolicy)
     this.policyKey = "final";
     this.rec = rec;
     this.viewer = new Viewer(root, this.svg, rec);
@@ -682,15 +683,23 @@
     return this.snapshots[String(step)] ? String(step) : null;
   };
   Player.prototype.policyStep = function (key) {
+    if (this.own[key]) return this.own[key].step;
     return key === "final" ? this.manifest.final.step : this.snapshots[key].step;
   };
   Player.prototype.showPolicy = function () {
     var key = this.policyKey,
-      step = this.policyStep(key);
+      step = this.policyStep(key),
+      own = this.own[key];
     var total = this.manifest.final ? this.manifest.final.step : step;
+    var line = this.root.querySelector(".z2r-policy");
+    if (line && own) show(line, true);
+    var toReference = this.$("reference");
+    if (toReference) show(toReference, !!own);
     this.readout(
       "policy",
-      key === "final"
+      own
+        ? own.label
+        : key === "final"
         ? "the final policy, after " + fmtSteps(step) + " env steps"
         : "the snapshot after " +
             fmtSteps(step) +
@@ -699,8 +708,8 @@
             " env steps"
     );
     var toFinal = this.$("final");
-    if (toFinal) show(toFinal, key !== "final");
-    this.root.dataset.policy = String(step);
+    if (toFinal) show(toFinal, key !== "final" && !own);
+    this.root.dataset.policy = own ? key : String(step);
     if (this.chooser) this.chooser.mark(key);
   };
 
@@ -708,6 +717,7 @@
    * the first time). Live, if running, goes back to the recording; pressing Live again
    * runs this policy's ONNX. Resolves when its first frame is drawn. */
   Player.prototype.choosePolicy = function (key) {
+    if (this.own[key]) return this.chooseOwn(key);
     var self = this,
       t0 = performance.now(),
       choice = (this.choice = (this.choice || 0) + 1);
@@ -751,6 +761,42 @@
         if (self.chooser) self.chooser.mark(self.policyKey);
       }
     );
+  };
+
+  // -- policies the reader brought (player-yours.js checks them)
+  // ---------------------------
+  /* `entry` {label, step, session}: an onnxruntime session of an actor the page has
+   * checked against the builder's contract. Live runs it from the reference's start
+   * states, so the seed, mass and shove controls mean what they mean for the reference.
+   */
+  Player.prototype.addPolicy = function (key, entry) {
+    this.own[key] = entry;
+    delete this.policies[key];
+  };
+  /* Plays the reader's policy `key` live, over the reference's recording. */
+  Player.prototype.chooseOwn = function (key) {
+    this.choice = (this.choice || 0) + 1; // a snapshot still loading is dropped
+    this.cancelLiveLoad();
+    if (this.mode === "live") this.toRecorded();
+    this.pause();
+    this.policyKey = key;
+    this.rec = this.recordings.final;
+    this.source = new RecordedSource(this.rec);
+    this.viewer.setRecording(this.rec, true);
+    this.$("scrub").max = String(this.source.length - 1);
+    this.showPolicy();
+    this.say("");
+    this.seek(0);
+    return this.startLive();
+  };
+  Player.prototype.loadOwn = function (rt, key) {
+    var entry = this.own[key];
+    this.policies.final =
+      this.policies.final ||
+      rt.live.loadPolicy(rt.ort, this.base, this.policyFile("final"));
+    return this.policies.final.then(function (reference) {
+      return { session: entry.session, initial: reference.initial, step: entry.step };
+    });
   };
 
   // -- live play
@@ -802,26 +848,13 @@
       );
     }
     this.loadingLive = true;
-    if (!this.runtimes) {
-      this.runtimes = this.loadLiveCode()
-        .then(function (live) {
-          return live
-            .loadRuntimes(self.manifest, self.base, onProgress)
-            .then(function (rt) {
-              rt.live = live;
-              return rt;
-            });
-        })
-        .catch(function (e) {
-          self.runtimes = null;
-          throw e;
-        });
-    }
-    return this.runtimes
+    return this.ensureRuntimes(onProgress)
       .then(function (rt) {
         self.policies[key] =
           self.policies[key] ||
-          rt.live.loadPolicy(rt.ort, self.base, self.policyFile(key));
+          (self.own[key]
+            ? self.loadOwn(rt, key)
+            : rt.live.loadPolicy(rt.ort, self.base, self.policyFile(key)));
         return self.policies[key].then(
           function (policy) {
             rt.countOrtWasm();
@@ -859,6 +892,31 @@
           if (attempt === self.attempt) self.fail(e);
         }
       );
+  };
+  /* The runtimes, the env data and the live code, loaded once (the first Live press,
+   * or the first check of a reader's file); `onProgress(done, total)` gets the bytes
+   * of this load from now on. */
+  Player.prototype.ensureRuntimes = function (onProgress) {
+    var self = this;
+    this.onRuntimeProgress = onProgress;
+    if (!this.runtimes) {
+      this.runtimes = this.loadLiveCode()
+        .then(function (live) {
+          return live
+            .loadRuntimes(self.manifest, self.base, function (done, total) {
+              if (self.onRuntimeProgress) self.onRuntimeProgress(done, total);
+            })
+            .then(function (rt) {
+              rt.live = live;
+              return rt;
+            });
+        })
+        .catch(function (e) {
+          self.runtimes = null;
+          throw e;
+        });
+    }
+    return this.runtimes;
   };
   /* Drops a Live press still loading (its result is ignored when it arrives). */
   Player.prototype.cancelLiveLoad = function () {
@@ -912,6 +970,11 @@
   };
   Player.prototype.toRecorded = function () {
     this.pause();
+    if (this.own[this.policyKey]) {
+      // the recording is the reference's: say so
+      this.policyKey = "final";
+      this.showPolicy();
+    }
     this.mode = "recorded";
     this.root.dataset.mode = "recorded";
     this.root.querySelectorAll("[data-live-only]").forEach(function (el) {

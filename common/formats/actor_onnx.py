@@ -21,8 +21,13 @@ from .episode import is_number
 FILE = "walk_actor.onnx"
 INPUT = "obs"
 OUTPUT = "action"
+ELEMENT_TYPE = "float32"
+"""The input's and the output's element type (numpy's name; onnxruntime-web's too)."""
+FINGERPRINT = "env_spec"
+"""The metadata entry that says which env the actor was exported for: that env's spec,
+as JSON."""
 METADATA = (
-    "env_spec",
+    FINGERPRINT,
     "blind_velocity",
     "obs_mask",
     "producer",
@@ -51,6 +56,18 @@ def observations(qpos_rows, qvel_rows) -> np.ndarray:
     return out
 
 
+def contract(spec: dict) -> dict:
+    """This contract as data, for the checker in the page (the player's "Your policy",
+    build_site/yours.py): the input's and the output's name, width and element type
+    for env `spec`, and the metadata entry holding the env fingerprint."""
+    return {
+        "file": FILE,
+        "input": {"name": INPUT, "width": spec["obs_dim"], "type": ELEMENT_TYPE},
+        "output": {"name": OUTPUT, "width": spec["act_dim"], "type": ELEMENT_TYPE},
+        "fingerprint": FINGERPRINT,
+    }
+
+
 def _shape(value_info) -> tuple[int, list]:
     t = value_info.type.tensor_type
     return t.elem_type, [
@@ -60,8 +77,9 @@ def _shape(value_info) -> tuple[int, list]:
 
 
 def _io_problems(graph, spec: dict) -> list[str]:
-    from onnx import TensorProto
+    from onnx import TensorProto, helper
 
+    expected = helper.np_dtype_to_tensor_dtype(np.dtype(ELEMENT_TYPE))
     out = []
     for kind, values, name, width in (
         ("input", graph.input, INPUT, spec["obs_dim"]),
@@ -75,9 +93,10 @@ def _io_problems(graph, spec: dict) -> list[str]:
             )
             continue
         elem, dims = _shape(real[0])
-        if elem != TensorProto.FLOAT:
+        if elem != expected:
             out.append(
-                f"{kind} {name!r} is {TensorProto.DataType.Name(elem)}, expected FLOAT"
+                f"{kind} {name!r} is {TensorProto.DataType.Name(elem)}, expected "
+                f"{TensorProto.DataType.Name(expected)}"
             )
         if len(dims) != 2 or isinstance(dims[0], int) or dims[1] != width:
             out.append(f"{kind} {name!r} has shape {dims}, expected [batch, {width}]")
@@ -90,13 +109,14 @@ def _metadata_problems(meta: dict, spec: dict, expected_step: int | None) -> lis
         return [f"metadata_props lack {', '.join(missing)}"]
     out = []
     try:
-        if json.loads(meta["env_spec"]) != spec:
+        if json.loads(meta[FINGERPRINT]) != spec:
             out.append(
-                "metadata env_spec differs from the spec its hero rollout ran under: "
-                "the actor and the rollout come from different runs or env versions"
+                f"metadata {FINGERPRINT} differs from the spec its hero rollout ran "
+                "under: the actor and the rollout come from different runs or env "
+                "versions"
             )
     except json.JSONDecodeError as e:
-        out.append(f"metadata env_spec is not JSON: {e.msg}")
+        out.append(f"metadata {FINGERPRINT} is not JSON: {e.msg}")
     try:
         mask = json.loads(meta["obs_mask"])
     except json.JSONDecodeError as e:

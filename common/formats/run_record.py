@@ -19,6 +19,8 @@ CURVE_FILE = "training_curve.csv"
 EVALS_FILE = "training_evals.csv"
 LOG_FILE = "train.log"
 SNAPSHOTS_DIR = "snapshots"
+SNAPSHOT_PREFIX = "step_"
+"""A snapshot's folder is SNAPSHOTS_DIR/SNAPSHOT_PREFIX + its step in six digits."""
 HASHED_ARTIFACTS = (actor_onnx.FILE, rollout.FILE, CURVE_FILE, EVALS_FILE, LOG_FILE)
 """The files `artifact_sha256` must name (snapshots carry their own hashes)."""
 BASELINES = ("stand", "random", "trot")
@@ -39,6 +41,8 @@ CURVE_COLUMNS = (
     "hero_terminated",
 )
 """training_curve.csv: one row per evaluation, the curve points then the final."""
+CURVE_KEY = "step"
+"""The curve's column that must increase row by row."""
 EVALS_COLUMNS = (
     "step",
     "start",
@@ -57,12 +61,34 @@ EVALS_COLUMNS = (
 """training_evals.csv: one row per start of every evaluation."""
 INT_COLUMNS = ("step", "episodes", "hero_length", "start", "seed", "length")
 BOOL_COLUMNS = ("hero_terminated", "terminated")
+PLACEMENT_ARGS = ("seed", "out", "resume", "fresh", "threads")
+"""walk.py flags that say which seed a run is and where and how it ran, not what it
+trained: left out of the flags in which a run differs from another."""
+
+
+def contract() -> dict:
+    """What a reader's run folder holds, as data for the checker in the page (the
+    player's "Your run", build_site/yours.py): the record's format and file name, the
+    curve's file and columns (which are integers, which booleans, which must increase),
+    where snapshots live, and the args that are no part of what was trained."""
+    return {
+        "format": FORMAT,
+        "file": FILE,
+        "actor": actor_onnx.FILE,
+        "curve_file": CURVE_FILE,
+        "curve_columns": list(CURVE_COLUMNS),
+        "int_columns": [c for c in INT_COLUMNS if c in CURVE_COLUMNS],
+        "bool_columns": [c for c in BOOL_COLUMNS if c in CURVE_COLUMNS],
+        "increasing": CURVE_KEY,
+        "snapshot_folder": f"{SNAPSHOTS_DIR}/{SNAPSHOT_PREFIX}",
+        "placement_args": list(PLACEMENT_ARGS),
+    }
 
 
 def snapshot_dir(step: int) -> str:
     """The folder of the curve point at env step `step`, relative to the run's
     folder."""
-    return f"{SNAPSHOTS_DIR}/step_{step:06d}"
+    return f"{SNAPSHOTS_DIR}/{SNAPSHOT_PREFIX}{step:06d}"
 
 
 def _is_hex(v) -> bool:

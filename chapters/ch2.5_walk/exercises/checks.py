@@ -44,9 +44,11 @@ def runs_to_judge(name: str, tmp_path_factory) -> list[dict]:
         records, _ = train(name, tmp_path_factory.mktemp(f"{name}-smoke"), smoke=True)
     else:
         try:
-            records = finished_runs(name)
+            records, missing = finished_runs(name), None
         except NoRuns as e:
-            pytest.fail(f"{name}: cannot judge the runs:\n{e}", pytrace=False)
+            missing = str(e)
+        if missing:  # failed outside the except block: one message, no traceback
+            pytest.fail(f"{name}: cannot judge the runs:\n{missing}", pytrace=False)
     folders = ", ".join(shown(r["out_dir"]) for r in records)
     budget = (
         "smoke budget" if SMOKE else f"{records[0]['total_steps']} env steps per run"
