@@ -478,6 +478,8 @@
         self.take(list);
       };
     }
+    // set here, not in the HTML: the attribute is not in the HTML standard yet
+    folder.webkitdirectory = true;
     files.addEventListener("change", fromInput(files));
     folder.addEventListener("change", fromInput(folder));
     player.$("reference").addEventListener("click", function () {

@@ -61,7 +61,6 @@ def contract(spec: dict) -> dict:
     build_site/yours.py): the input's and the output's name, width and element type
     for env `spec`, and the metadata entry holding the env fingerprint."""
     return {
-        "file": FILE,
         "input": {"name": INPUT, "width": spec["obs_dim"], "type": ELEMENT_TYPE},
         "output": {"name": OUTPUT, "width": spec["act_dim"], "type": ELEMENT_TYPE},
         "fingerprint": FINGERPRINT,
@@ -79,12 +78,11 @@ def _shape(value_info) -> tuple[int, list]:
 def _io_problems(graph, spec: dict) -> list[str]:
     from onnx import TensorProto, helper
 
-    expected = helper.np_dtype_to_tensor_dtype(np.dtype(ELEMENT_TYPE))
+    wanted = contract(spec)  # the one the page checks too
     out = []
-    for kind, values, name, width in (
-        ("input", graph.input, INPUT, spec["obs_dim"]),
-        ("output", graph.output, OUTPUT, spec["act_dim"]),
-    ):
+    for kind, values in (("input", graph.input), ("output", graph.output)):
+        name, width = wanted[kind]["name"], wanted[kind]["width"]
+        expected = helper.np_dtype_to_tensor_dtype(np.dtype(wanted[kind]["type"]))
         initializers = {i.name for i in graph.initializer}
         real = [v for v in values if v.name not in initializers]
         if [v.name for v in real] != [name]:

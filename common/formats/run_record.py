@@ -74,7 +74,6 @@ def contract() -> dict:
     return {
         "format": FORMAT,
         "file": FILE,
-        "actor": actor_onnx.FILE,
         "curve_file": CURVE_FILE,
         "curve_columns": list(CURVE_COLUMNS),
         "int_columns": [c for c in INT_COLUMNS if c in CURVE_COLUMNS],

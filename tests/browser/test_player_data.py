@@ -13,6 +13,7 @@ import pytest
 from build_site import player
 from common.envs.quadruped.config import MJCF_PATH
 from common.envs.quadruped.spec import env_spec
+from common.formats import actor_onnx, run_record
 
 from . import fixtures
 
@@ -106,3 +107,22 @@ def test_a_rollout_that_does_not_fit_the_mjcf_names_the_file(made):
 
 def test_recorded_json_cannot_close_its_script_element():
     assert player._json_for_script({"x": "</script>"}) == '{"x":"<\\/script>"}'
+
+
+def test_the_page_gets_the_contracts_the_builder_checks(made, tmp_path):
+    """player-yours.js reads every rule from the manifest: the actor's contract for
+    this env, the run folder's, and the reference run's seed and args."""
+    d, rollout, ctx = made
+    yours = json.loads(ctx["player_manifest_json"])["yours"]
+    spec = env_spec()
+    assert yours["actor"] == actor_onnx.contract(spec)
+    assert yours["actor"]["input"]["width"] == spec["obs_dim"]
+    assert yours["actor"]["output"]["width"] == spec["act_dim"]
+    assert yours["run"]["curve_columns"] == list(run_record.CURVE_COLUMNS)
+    assert yours["reference"] is None  # this folder has no run.json
+    run = {"seed": 4, "args": {"seed": 4, "total_steps": 9}, "total_steps": 9}
+    (tmp_path / "walk_actor.onnx").write_bytes((d / "walk_actor.onnx").read_bytes())
+    (tmp_path / "run.json").write_text(json.dumps(run), encoding="utf-8")
+    with_run = player.player_context(tmp_path, tmp_path, rollout, spec, MJCF_PATH)
+    reference = json.loads(with_run["player_manifest_json"])["yours"]["reference"]
+    assert reference == run
