@@ -737,7 +737,6 @@
           try {
             spec = JSON.parse(fingerprint);
           } catch (e) {
-            spec = undefined;
             problems.push("its " + actor.fingerprint + " metadata is not JSON");
           }
           var where =
@@ -761,13 +760,13 @@
           );
         }
         var step = props.step !== undefined ? Number(props.step) : a.snapshot;
-        var total2 =
+        var runSteps =
           total || (props.total_steps !== undefined ? Number(props.total_steps) : null);
         var label =
           a.snapshot !== null
             ? "your snapshot after " +
               fmtSteps(a.snapshot) +
-              (total2 ? " of " + fmtSteps(total2) : "") +
+              (runSteps ? " of " + fmtSteps(runSteps) : "") +
               " env steps (" +
               entry.path +
               ")"
@@ -777,7 +776,7 @@
               (step !== null && isFinite(step)
                 ? ", after " + fmtSteps(step) + " env steps"
                 : "");
-        if (player.own[key]) player.own[key].session.release();
+        // a session this replaces is not released: Live may still be running it
         player.addPolicy(key, { label: label, step: step, session: session });
         self.checked[key] = entry.file;
         self.say(
