@@ -18,8 +18,10 @@ from __future__ import annotations
 import math
 from html import escape
 
+from common.formats import kinds
+
 from .svg import attrs, n, shell
-from .values import format_value
+from .values import format_kind
 
 WALK_THRESHOLD = 0.5
 """Metres: the mean forward distance at which the gait counts as walking
@@ -60,7 +62,7 @@ def nice_ticks(lo: float, hi: float, count: int = 5) -> list[float]:
 
 
 def distance(metres: float) -> str:
-    return format_value("forward_distance", metres)
+    return format_kind(kinds.METRES, metres)
 
 
 def point_label(row: dict) -> str:

@@ -27,8 +27,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from common.formats import env_spec, exercise, robustness, run_record
+from common.formats import kinds as k
 from common.formats.actor_onnx import FILE as ACTOR
-from common.formats.episode import aggregate_problems, is_int
+from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
 from common.stats import aggregate
 
 from .errors import Diagnostics
@@ -48,6 +50,39 @@ DERIVED = (
     "robustness",
 )
 """Names the builder owns; meta.yaml may not define them."""
+KINDS = {
+    "run": run_record.KINDS,
+    "spec": env_spec.KINDS,
+    "reference_run": {
+        "total_steps": k.STEPS,
+        "wall_clock_minutes": k.MINUTES,
+        "cpu_steal_frac": k.FINE_SHARE,
+        "gait_emergence_step": k.STEPS,
+        "final": AGGREGATE_KINDS,
+        "hero": run_record.KINDS["hero"],
+        "baselines": run_record.KINDS["baselines"],
+    },
+    "seeds": [
+        {
+            "seed": k.ID,
+            "gait_emergence_step": k.STEPS,
+            "final": AGGREGATE_KINDS,
+            "robustness": robustness.KINDS,
+        }
+    ],
+    "seeds_pooled": AGGREGATE_KINDS,
+    "training_curve": {
+        "evals": k.COUNT,
+        "evals_with_falls": k.COUNT,
+        "evals_after_emergence": k.COUNT,
+        "walking_evals_after_emergence": k.COUNT,
+    },
+    "exercise_runs": {k.ANY_KEY: exercise.KINDS},
+    "robustness": robustness.KINDS,
+}
+"""The kind of every number in the namespace: each artifact's from its format
+(common/formats/), the derived ones' here. The page formats a value by it
+(build_site/values.py)."""
 
 
 def chapter_namespace(

@@ -123,4 +123,12 @@ def poster(name: str, artifacts: Artifacts, mjcf: Path, cache: FigureCache) -> s
             [artifacts.inputs[ROLLOUT], mjcf.read_bytes()],
             lambda: hero_svg(rollout, mjcf),
         )
+    if name == "hero-thumbnail":  # the front page's card picture, not a page figure
+        from .hero import thumbnail_svg
+
+        return cache.get(
+            name,
+            [artifacts.inputs[ROLLOUT], mjcf.read_bytes()],
+            lambda: thumbnail_svg(rollout, mjcf),
+        )
     raise KeyError(name)

@@ -29,8 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
+from common.formats import kinds
+
 from .svg import attrs, n, shell
-from .values import format_value
+from .values import format_kind
 
 SCALE = 200.0
 """SVG units per metre."""
@@ -259,7 +261,7 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
     desc = (
         f"The quadruped drawn side-on from its recorded joint angles at {times} s. Its "
         "torso travels "
-        f"{format_value('forward_distance', distance)} in {steps:,} control steps and "
+        f"{format_kind(kinds.METRES, distance)} in {steps:,} control steps and "
         f"it {ending}."
     )
     data_attrs = {
@@ -281,6 +283,53 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         desc,
         "\n".join(parts),
         data=data_attrs,
+    )
+
+
+THUMB_ASPECT = 2.4
+"""Width over height of the front page's thumbnail: a card's picture, not a strip."""
+THUMB_AIR = 0.22
+"""Metres of ground shown before and behind the body in the thumbnail."""
+
+
+def thumbnail_svg(rollout: dict, mjcf_path: Path) -> str:
+    """The front page's card picture: the body side-on, mid-stride (the filmstrip's
+    second moment), on a stretch of ground that ends inside the picture, so it reads
+    at card size where the whole ten-second strip would be a sliver. No text: a card
+    names its chapter in words."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(mjcf_path))
+    data = mujoco.MjData(model)
+    t = moments(rollout["steps"])[1]
+    geoms = pose_geoms(model, data, rollout["qpos"][t])
+    x_min, x_max, z_max = _extent([geoms])
+    z_top = z_max + MARGIN
+    depth = 0.06  # metres under the ground line, for its ticks
+    height = z_top + depth
+    width = max(x_max - x_min + 2 * THUMB_AIR, THUMB_ASPECT * height)
+    x_lo = (x_min + x_max - width) / 2
+    m = _Map(x_lo, z_top)
+    y0 = m.y(0.0)
+    ticks = "".join(
+        f'<line class="tick" x1="{n(m.x(x))}" y1="{n(y0)}" x2="{n(m.x(x))}" '
+        f'y2="{n(y0 + 6)}" stroke="currentColor"/>'
+        for x in np.arange(np.ceil(x_lo / TICK) * TICK, x_lo + width, TICK)
+    )
+    ground = (
+        f'<line class="ground" x1="0" y1="{n(y0)}" x2="{n(width * SCALE)}" '
+        f'y2="{n(y0)}" stroke="currentColor"/>{ticks}'
+    )
+    seconds = t * rollout["spec"]["control_period"]
+    return shell(
+        "hero-thumb",
+        width * SCALE,
+        height * SCALE,
+        "The quadruped mid-stride",
+        f"The robot side-on at {seconds:g} s of the chapter's hero episode.",
+        geom_style("hero-thumb", line_widths(geoms, m))
+        + ground
+        + _draw_body(geoms, m, False),
     )
 
 
@@ -317,7 +366,7 @@ def _ground(m: _Map, x_lo: float, x_hi: float, start_x: float) -> str:
 def _progress(m: _Map, start_x: float, end_x: float, distance: float) -> str:
     y = m.y(0.0) + 32
     x0, x1 = sorted((m.x(start_x), m.x(end_x)))
-    text = escape(format_value("forward_distance", distance))
+    text = escape(format_kind(kinds.METRES, distance))
     return (
         f'<g class="hero-progress-group">'
         f'<rect id="hero-progress" class="progress" x="{n(x0)}" y="{n(y)}" '
@@ -339,7 +388,7 @@ SNAPSHOT_W = 560.0
 
 
 def _distance(metres: float) -> str:
-    return format_value("forward_distance", metres)
+    return format_kind(kinds.METRES, metres)
 
 
 @dataclass

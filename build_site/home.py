@@ -1,8 +1,8 @@
 """The course's front page: its title and description, and one card per chapter.
 
-A card shows the chapter's number, title and summary, a small picture (the chapter's own
-hero poster, inline SVG, so it reads with JS off and follows dark mode), and one
-measured headline: the value path the chapter names in its front matter (`headline:
+A card shows the chapter's number, title and summary, a small picture (the chapter's
+hero robot mid-stride, inline SVG, so it reads with JS off and follows dark mode), and
+one measured headline: the value path the chapter names in its front matter (`headline:
 {value, label}`), resolved and formatted by build_site/values.py like any number on a
 page.
 """
@@ -15,6 +15,7 @@ from jinja2 import Environment
 from markupsafe import Markup
 
 from .course import Chapter, Course
+from .derived import KINDS
 from .errors import Diagnostics
 from .figures import FigureCache, poster
 from .sources import line_of
@@ -34,12 +35,12 @@ class Card:
 
 
 def _picture(ch: Chapter, figures: FigureCache, diags: Diagnostics) -> Markup | None:
-    """The chapter's hero poster, its ids made the card's own (two cards may show one
-    run)."""
+    """The chapter's hero, drawn as a thumbnail (build_site/hero.py), its ids made the
+    card's own (two cards may show one run)."""
     if ch.artifacts is None or ch.mjcf is None:
         return None  # reported already
     try:
-        svg = poster("hero", ch.artifacts, ch.mjcf, figures)
+        svg = poster("hero-thumbnail", ch.artifacts, ch.mjcf, figures)
     except (ValueError, KeyError, IndexError, TypeError) as e:
         diags.error(
             ch.md_path, 1, "artifact-malformed", f"cannot draw the hero poster: {e}"
@@ -54,7 +55,7 @@ def _headline(ch: Chapter, diags: Diagnostics) -> str | None:
         return None  # none asked for, or meta.yaml/the artifacts are reported already
     line = line_of(headline, "value", line_of(ch.front, "headline"))
     try:
-        return lookup_text(ch.namespace, headline["value"])
+        return lookup_text(ch.namespace, KINDS, headline["value"])
     except (ValueUnknown, ValueUnformatted) as e:
         code = "value-unknown" if isinstance(e, ValueUnknown) else "value-unformatted"
         diags.error(ch.md_path, line, code, f"headline {headline['value']!r}: {e}")

@@ -15,6 +15,7 @@ import json
 import re
 
 from .course import Chapter, Course
+from .derived import KINDS
 from .markdown import make_markdown
 from .values import ValueUnformatted, ValueUnknown, lookup_text
 
@@ -50,7 +51,9 @@ def markdown_with_values(text: str, namespace: dict) -> str:
     for i, m in enumerate(candidates):
         out.append(text[pos : m.start()])
         try:
-            out.append(lookup_text(namespace, m[1].strip()) if i in values else m[0])
+            out.append(
+                lookup_text(namespace, KINDS, m[1].strip()) if i in values else m[0]
+            )
         except (ValueUnknown, ValueUnformatted):
             out.append(m[0])  # the page build reports it
         pos = m.end()

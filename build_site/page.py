@@ -22,8 +22,11 @@ from pygments.formatters import HtmlFormatter
 from pygments.lexers import TextLexer, get_lexer_by_name, get_lexer_for_filename
 from pygments.util import ClassNotFound
 
+from common.formats import kinds
+
 from . import player, robustness
 from .course import Chapter, Course
+from .derived import KINDS
 from .errors import Diagnostics
 from .figures import FIGURES, FigureCache, poster
 from .markdown import Directive, Scan, check_headings, make_markdown, scan, value_html
@@ -35,7 +38,7 @@ from .values import (
     ValueUnformatted,
     ValueUnknown,
     format_at,
-    format_value,
+    format_kind,
     parse_path,
     resolve,
 )
@@ -228,7 +231,7 @@ def outline(page: _Page, tokens: list) -> list[Section]:
 
 
 def _value_text(
-    page: _Page, path_text: str, file: Path, line: int, key: str | None = None
+    page: _Page, path_text: str, file: Path, line: int, kind: str | None = None
 ) -> str | None:
     """A value path's formatted text, or None after reporting why it has none."""
     parts = parse_path(path_text)
@@ -258,7 +261,7 @@ def _value_text(
         )
         return "none"
     try:
-        return format_value(key, value) if key else format_at(parts, value)
+        return format_kind(kind, value) if kind else format_at(KINDS, parts, value)
     except ValueUnformatted as e:
         page.diags.error(file, line, "value-unformatted", f"{{{{ {path_text} }}}}: {e}")
         return None
@@ -498,10 +501,10 @@ def _exercises(page: _Page, d: Directive, level: int) -> str | None:
         file = ch.exercises_path
         if isinstance(ex.minutes, str):
             minutes = _value_text(
-                page, ex.minutes, file, ex.lines["minutes"], key="minutes"
+                page, ex.minutes, file, ex.lines["minutes"], kind=kinds.MINUTES
             )
         else:
-            minutes = format_value("minutes", ex.minutes)
+            minutes = format_kind(kinds.MINUTES, ex.minutes)
         items.append(
             {
                 "id": ex.id,

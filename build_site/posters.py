@@ -10,8 +10,10 @@ from __future__ import annotations
 
 from html import escape
 
+from common.formats import kinds
+
 from .svg import attrs, n, shell
-from .values import format_value
+from .values import format_kind
 
 # -- baselines -------------------------------------------------------------------------
 
@@ -47,7 +49,7 @@ def baselines_svg(final: dict, baselines: dict) -> str:
             for s in agg["per_start"]
         )
         note = (
-            f"return {format_value('episode_return', agg['episode_return']['mean'])} · "
+            f"return {format_kind(kinds.RETURN, agg['episode_return']['mean'])} · "
             f"stays up {agg['stays_up']} of {agg['episodes']}"
         )
         parts.append(
@@ -59,7 +61,7 @@ def baselines_svg(final: dict, baselines: dict) -> str:
             f'fill="currentColor"/>{dots}'
             f'<text class="bar-value" x="{n(LABEL_W + BAR_W + 10)}" '
             f'y="{n(y + BAR_H - 3)}">'
-            f"{escape(format_value('forward_distance', mean))} mean</text>"
+            f"{escape(format_kind(kinds.METRES, mean))} mean</text>"
             f'<text class="bar-note" x="{n(LABEL_W + BAR_W + 10)}" '
             f'y="{n(y + BAR_H + 13)}">'
             f"{escape(note)}</text></g>"
@@ -70,8 +72,8 @@ def baselines_svg(final: dict, baselines: dict) -> str:
     )
     desc = "; ".join(
         f"{name}: mean "
-        f"{format_value('forward_distance', agg['forward_distance']['mean'])}, "
-        f"mean return {format_value('episode_return', agg['episode_return']['mean'])}, "
+        f"{format_kind(kinds.METRES, agg['forward_distance']['mean'])}, "
+        f"mean return {format_kind(kinds.RETURN, agg['episode_return']['mean'])}, "
         f"stays up {agg['stays_up']} of {agg['episodes']}"
         for name, agg in rows
     )

@@ -23,13 +23,14 @@ from dataclasses import dataclass
 from html import escape
 from pathlib import Path
 
+from common.formats import kinds
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.robustness import FILE, FORMAT, POLICIES
 
 from .errors import Diagnostics
 from .svg import n, shell
 from .tables import Table
-from .values import format_value
+from .values import format_kind
 
 CELL_NUMBERS = (
     "mass_scale",
@@ -366,9 +367,12 @@ STYLE = (
 """The poster's colours, once: classes over the --z2r-* variables (light and dark)."""
 
 
+SPREAD_OF_METRES = kinds.spread(kinds.METRES)
+
+
 def multiple(v: float) -> str:
     """A scale as a multiple of the nominal: ×1.3 (a grid input, not a measurement)."""
-    return f"×{v:g}"
+    return format_kind(kinds.MULTIPLE, v)
 
 
 def _shade(frac: float) -> str:
@@ -378,7 +382,7 @@ def _shade(frac: float) -> str:
 def _cell_svg(x: float, y: float, cell: dict, policy: str) -> str:
     k, up = cell["episodes"], stays_up(cell)
     shade = "shade fell" if up < k else "shade"
-    dist = format_value("forward_distance", cell["forward_distance_mean"])
+    dist = format_kind(kinds.METRES, cell["forward_distance_mean"])
     return (
         f'<g class="robustness-cell" data-policy="{policy}" '
         f'data-mass-scale="{cell["mass_scale"]!r}" '
@@ -467,7 +471,7 @@ def robustness_svg(grid: Robustness) -> str:
         f"{name}, mass {multiple(row[0]['mass_scale'])}: "
         + ", ".join(
             f"shove {multiple(c['shove_scale'])} {stays_up(c)} up "
-            f"{format_value('forward_distance', c['forward_distance_mean'])}"
+            f"{format_kind(kinds.METRES, c['forward_distance_mean'])}"
             for c in row
         )
         for name in POLICIES
@@ -504,11 +508,10 @@ def robustness_table(grid: Robustness) -> Table:
                         multiple(c["mass_scale"]),
                         multiple(c["shove_scale"]),
                         f"{stays_up(c)} of {c['episodes']}",
-                        format_value("forward_distance", c["forward_distance_mean"]),
-                        # an sd is never negative; the distance format signs it
-                        format_value(
-                            "forward_distance", c["forward_distance_sd"]
-                        ).lstrip("+"),
+                        format_kind(kinds.METRES, c["forward_distance_mean"]),
+                        format_kind(
+                            kinds.spread(kinds.METRES), c["forward_distance_sd"]
+                        ),
                     ]
                 )
     return Table(

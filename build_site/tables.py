@@ -1,7 +1,7 @@
 """The data tables a page can show by name: each a caption, column headers and rows of
 text.
 
-Every number goes through values.format_value, so a table reads like the prose around
+Every number goes through values.format_kind, so a table reads like the prose around
 it.
 """
 
@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .values import format_at, format_value
+from common.formats import kinds
+
+from .values import format_kind
 
 TABLES = ("baselines", "wallclock", "observation", "seeds")
 
@@ -33,20 +35,25 @@ def stays_up_text(agg: dict) -> str:
     return f"{agg['stays_up']:,} of {agg['episodes']:,}"
 
 
+def _unbroken(text: str) -> str:
+    """`text` with no-break spaces, so a cell wraps only where a table allows it."""
+    return text.replace(" ", "\u00a0")
+
+
 def _aggregate_cells(agg: dict) -> list[str]:
+    """A mean with its spread, and an IQM with its interval, each allowed one line break
+    (before the spread or the interval), so the table fits the column."""
     d, r = agg["forward_distance"], agg["episode_return"]
-    spread = format_at(["forward_distance", "sd"], d["sd"])
-    interval = (
-        f"{format_value('forward_distance', d['iqm'])} "
-        f"[{format_value('forward_distance', d['iqm_low'])}, "
-        f"{format_value('forward_distance', d['iqm_high'])}]"
+    spread = format_kind(kinds.spread(kinds.METRES), d["sd"])
+    iqm, low, high = (
+        format_kind(kinds.METRES, d[s]) for s in ("iqm", "iqm_low", "iqm_high")
     )
     return [
-        f"{format_value('forward_distance', d['mean'])} ± {spread}",
-        interval,
-        stays_up_text(agg),
-        format_value("episode_return", r["mean"]),
-        format_value("length_mean", agg["length_mean"]),
+        f"{_unbroken(format_kind(kinds.METRES, d['mean']))} {_unbroken(f'± {spread}')}",
+        f"{_unbroken(iqm)} {_unbroken(f'[{low}, {high}]')}",
+        _unbroken(stays_up_text(agg)),
+        format_kind(kinds.RETURN, r["mean"]),
+        _unbroken(format_kind(kinds.LENGTH, agg["length_mean"])),
     ]
 
 
@@ -80,9 +87,9 @@ def seeds_table(seeds) -> Table:
         raise TableUnavailable("the chapter has no seed runs (meta.yaml's `seed_runs`)")
     rows = [
         [
-            format_value("seed", s["seed"]),
+            format_kind(kinds.ID, s["seed"]),
             *_aggregate_cells(s["final"]),
-            format_value("gait_emergence_step", s["gait_emergence_step"])
+            format_kind(kinds.STEPS, s["gait_emergence_step"])
             if s["gait_emergence_step"] is not None
             else "never",
         ]
@@ -121,8 +128,8 @@ def wallclock_table(rows: list[dict] | None) -> Table:
                 r["tier"],
                 machine_text(record["machine"]),
                 r["command"],
-                format_value("minutes", record["minutes"]),
-                format_value("cpu_steal_frac", steal) if steal is not None else "—",
+                format_kind(kinds.MINUTES, record["minutes"]),
+                format_kind(kinds.FINE_SHARE, steal) if steal is not None else "—",
             ]
         )
     return Table(

@@ -25,7 +25,8 @@ from test_build_support import (
 )
 
 from build_site import write
-from build_site.values import format_value
+from build_site.values import format_kind
+from common.formats import kinds
 
 POSTERS = {
     "hero-svg": "hero",
@@ -289,12 +290,12 @@ def test_tables_log_run_command_and_exercises(built, dom, page):
     for row, (name, agg) in zip(rows[1:], aggregates.items(), strict=True):
         d = agg["forward_distance"]
         assert row[0] == name
-        mean, sd = format_value("forward_distance", d["mean"]), f"{d['sd']:.3f} m"
-        assert row[1] == f"{mean} ± {sd}", name
-        assert row[3] == f"{agg['stays_up']} of {agg['episodes']}", name
-        assert row[4] == format_value(
-            "episode_return", agg["episode_return"]["mean"]
-        ), name
+        mean, sd = format_kind(kinds.METRES, d["mean"]), f"{d['sd']:.3f} m"
+        # no-break spaces but one: the cell may wrap before its spread, nowhere else
+        assert row[1].replace("\xa0", " ") == f"{mean} ± {sd}", name
+        assert row[1].count(" ") == 1 and row[1].index(" ") == row[1].index("±") - 1
+        assert row[3] == f"{agg['stays_up']}\xa0of\xa0{agg['episodes']}", name
+        assert row[4] == format_kind(kinds.RETURN, agg["episode_return"]["mean"]), name
     poster = next(el for el in dom.iter("svg") if el.attrs.get("id") == "baselines-svg")
     rows_svg = {
         g.attrs["data-policy"]: g
@@ -489,7 +490,8 @@ def test_a_no_change_rebuild_draws_nothing(tmp_path, monkeypatch):
 
     root = copy_course(tmp_path / "course")
     assert not write.build(root, tmp_path / "site", strict=True).failed(True)
-    assert len(list((root / ".cache" / "figures").glob("*.svg"))) == 4
+    # the four posters and the front page's thumbnail
+    assert len(list((root / ".cache" / "figures").glob("*.svg"))) == 5
 
     def no_drawing(*args, **kwargs):
         raise AssertionError("a poster was drawn although nothing changed")
@@ -497,6 +499,7 @@ def test_a_no_change_rebuild_draws_nothing(tmp_path, monkeypatch):
     for module, name in (
         (build_site.curve, "curve_svg"),
         (build_site.hero, "hero_svg"),
+        (build_site.hero, "thumbnail_svg"),
         (build_site.posters, "baselines_svg"),
         (build_site.posters, "gait_svg"),
         (build_site.page, "pygments_highlight"),
@@ -580,7 +583,7 @@ def test_front_page_has_the_description_and_a_card_per_chapter(built):
             "ch1_fixture",
             "1",
             "The Fixture Looks Back",
-            format_value("total_steps", run["total_steps"]),
+            format_kind(kinds.STEPS, run["total_steps"]),
         ),
     ]
     assert len(cards) == len(expected)
@@ -601,7 +604,12 @@ def test_front_page_has_the_description_and_a_card_per_chapter(built):
             p for p in card.iter("p") if p.attrs.get("class") == "card-summary"
         ).text()
         svg = next(card.iter("svg"))
-        assert svg.attrs["id"] == f"hero-svg-card-{name}" and list(svg.iter("line"))
+        assert svg.attrs["id"] == f"hero-thumb-card-{name}" and list(svg.iter("line"))
+        # a thumbnail, not a sliver of the strip, and its ground ends inside it
+        _, _, width, height = map(float, svg.attrs["viewbox"].split())
+        assert width / height < 3, svg.attrs["viewbox"]
+        xs = [float(ln.attrs[a]) for ln in svg.iter("line") for a in ("x1", "x2")]
+        assert 0 <= min(xs) and max(xs) <= width, (min(xs), max(xs), width)
         value = next(s for s in card.iter("span") if s.attrs.get("class") == "value")
         assert value.text() == headline
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from build_site.values import format_value
+from build_site.derived import KINDS
+from build_site.values import format_at, parse_path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = REPO_ROOT / "tests" / "fixtures" / "course"
@@ -135,12 +136,9 @@ def meta_value(path: str, root: Path = FIXTURE):
 
 
 def shown(path: str, root: Path = FIXTURE) -> str:
-    """What the page should show for `{{ path }}`: the records' number, formatted by the
-    one table (a statistic by its metric's key, a spread without its sign)."""
-    names = re.findall(r"[A-Za-z_]\w*", path)
-    key = names[-2] if names[-1] in ("mean", "sd", "iqm", "median") else names[-1]
-    text = format_value(key, meta_value(path, root))
-    return text.lstrip("+") if names[-1] == "sd" else text
+    """What the page should show for `{{ path }}`: the records' number, formatted by
+    the kind its format declares."""
+    return format_at(KINDS, parse_path(path), meta_value(path, root))
 
 
 def run_cli(

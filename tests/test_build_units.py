@@ -9,83 +9,159 @@ from pathlib import Path
 import pytest
 
 from build_site.claims import ClaimInvalid, evaluate_claim
+from build_site.derived import KINDS
 from build_site.errors import Diagnostics
 from build_site.markdown import make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
-from build_site.values import ValueUnformatted, ValueUnknown, format_value, lookup_text
+from build_site.values import (
+    FORMATS,
+    ValueUnformatted,
+    ValueUnknown,
+    format_kind,
+    kind_at,
+    lookup_text,
+)
+from common.formats import kinds
 
-NS = {
+CLAIM_NS = {
     "reference_run": {
-        "final": {
-            "forward_distance": 1.59634,
-            "mean_forward_velocity": 0.3271,
-            "length": 255,
-            "episode_return": 179.14,
-            "terminated": True,
-        },
+        "final": {"forward_distance": 1.59634, "terminated": True},
         "baselines": {
             "trot": {"forward_distance": 1.2},
             "stand": {"forward_distance": -0.0002},
         },
         "gait_emergence_step": 15000,
-        "total_steps": 60000,
-        "wall_clock_minutes": 4.08,
     },
     "seeds": [
         {"forward_distance": 0.9},
         {"forward_distance": 1.1},
         {"forward_distance": 0.7},
     ],
-    "run": {"command": "python walk.py", "args": {"hidden_dim": 256, "lr": 0.0003}},
+}
+"""A namespace for claims, which read numbers whatever their kind."""
+NS = {
+    "reference_run": {
+        "hero": {
+            "rank_by_distance": 4,
+            "of": 20,
+            "summary": {
+                "forward_distance": 1.59634,
+                "mean_forward_velocity": 0.3271,
+                "length": 255,
+                "episode_return": 179.14,
+                "terminated": True,
+            },
+        },
+        "final": {"forward_distance": {"mean": 1.2, "sd": 0.4321, "iqm_low": -0.5}},
+        "baselines": {"stand": {"forward_distance": {"mean": -0.0002}}},
+        "gait_emergence_step": 15000,
+        "total_steps": 60000,
+        "wall_clock_minutes": 4.08,
+    },
+    "seeds": [{"seed": 0}, {"seed": 1000}, {"seed": 2}],
+    "run": {
+        "command": "python walk.py",
+        "args": {"hidden_dim": 256, "lr": 0.0003, "dr_mass_frac": 0.15},
+        "surprise": 2.5,
+    },
+    "robustness": {
+        "mass_scales": [0.7, 1.3],
+        "policies": {"trot": [[{"stays_up_frac": 0.6}]]},
+    },
 }
 
 
 @pytest.mark.parametrize(
     "path,text",
     [
-        ("reference_run.final.forward_distance", "+1.596 m"),
-        ("reference_run.baselines.stand.forward_distance", "+0.000 m"),
-        ("reference_run.final.mean_forward_velocity", "+0.327 m/s"),
-        ("reference_run.final.episode_return", "179.1"),
-        ("reference_run.final.length", "255 steps"),
+        ("reference_run.hero.summary.forward_distance", "+1.596 m"),
+        ("reference_run.baselines.stand.forward_distance.mean", "+0.000 m"),
+        ("reference_run.hero.summary.mean_forward_velocity", "+0.327 m/s"),
+        ("reference_run.hero.summary.episode_return", "179.1"),
+        ("reference_run.hero.summary.length", "255 steps"),
+        ("reference_run.hero.summary.terminated", "yes"),
+        ("reference_run.hero.rank_by_distance", "4th"),
+        ("reference_run.hero.of", "20"),
+        ("reference_run.final.forward_distance.mean", "+1.200 m"),
+        ("reference_run.final.forward_distance.sd", "0.432 m"),
+        ("reference_run.final.forward_distance.iqm_low", "-0.500 m"),
         ("reference_run.gait_emergence_step", "15,000"),
         ("reference_run.total_steps", "60,000"),
         ("reference_run.wall_clock_minutes", "4.1 min"),
-        ("reference_run.final.terminated", "yes"),
-        ("seeds[1].forward_distance", "+1.100 m"),
+        ("seeds[1].seed", "1000"),
         ("run.command", "python walk.py"),
         ("run.args.hidden_dim", "256"),
+        ("run.args.lr", "0.0003"),
+        ("run.args.dr_mass_frac", "±15%"),
+        ("robustness.mass_scales[1]", "×1.3"),
+        ("robustness.policies.trot[0][0].stays_up_frac", "60%"),
     ],
 )
-def test_values_are_formatted_by_their_last_key(path, text):
-    assert lookup_text(NS, path) == text
+def test_values_are_formatted_by_their_declared_kind(path, text):
+    assert lookup_text(NS, KINDS, path) == text
+
+
+@pytest.mark.parametrize(
+    "rank,text",
+    [(1, "1st"), (2, "2nd"), (3, "3rd"), (4, "4th"), (11, "11th"), (12, "12th")]
+    + [(13, "13th"), (21, "21st"), (22, "22nd"), (23, "23rd"), (101, "101st")]
+    + [(111, "111th"), (112, "112th")],
+)
+def test_a_rank_reads_as_a_place(rank, text):
+    assert format_kind(kinds.RANK, rank) == text
+
+
+def test_a_kind_decides_the_look_not_the_key_name():
+    """The same number under two keys that both say "distance": a rank and a
+    displacement, told apart by what their formats declare."""
+    assert kind_at(KINDS, ["run", "hero", "rank_by_distance"]) == kinds.RANK
+    assert kind_at(KINDS, ["run", "hero", "summary", "forward_distance"]) == (
+        kinds.METRES
+    )
 
 
 def test_negative_distances_keep_their_sign():
-    assert format_value("forward_distance", -0.25) == "-0.250 m"
+    assert format_kind(kinds.METRES, -0.25) == "-0.250 m"
 
 
 @pytest.mark.parametrize(
     "path,message",
     [
         ("reference_run.final.forward_distanc", "did you mean 'forward_distance'"),
-        ("seeds[3].forward_distance", "seeds has 3 items"),
+        ("seeds[3].seed", "seeds has 3 items"),
         ("nothing.here", "the namespace has no 'nothing'"),
-        ("reference_run.final.length.x", "reference_run.final.length has no 'x'"),
+        ("reference_run.total_steps.x", "reference_run.total_steps has no 'x'"),
         ("seeds.0", "is not a value path"),
     ],
 )
 def test_unknown_values_say_where_the_path_broke_off(path, message):
     with pytest.raises(ValueUnknown, match=message):
-        lookup_text(NS, path)
+        lookup_text(NS, KINDS, path)
 
 
-def test_a_float_without_a_format_rule_is_refused():
-    with pytest.raises(ValueUnformatted, match="no format"):
-        lookup_text(NS, "run.args.lr")
+def test_a_number_without_a_declared_kind_is_refused():
+    with pytest.raises(
+        ValueUnformatted, match="no kind is declared for the number at "
+    ):
+        lookup_text(NS, KINDS, "run.surprise")
     with pytest.raises(ValueUnformatted):
-        lookup_text(NS, "reference_run.final")
+        lookup_text(NS, KINDS, "reference_run.final")
+
+
+def test_every_declared_kind_has_a_format():
+    """Every kind a format declares (walked through every declaration) reads somehow."""
+
+    def leaves(decl):
+        if isinstance(decl, dict):
+            return [leaf for v in decl.values() for leaf in leaves(v)]
+        if isinstance(decl, list):
+            return leaves(decl[0])
+        return [decl]
+
+    declared = set(leaves(KINDS))
+    assert {d.removeprefix(kinds.SPREAD) for d in declared} <= set(kinds.KINDS)
+    assert set(kinds.KINDS) == set(FORMATS)
 
 
 @pytest.mark.parametrize(
@@ -112,11 +188,11 @@ def test_a_float_without_a_format_rule_is_refused():
     ],
 )
 def test_claims_evaluate(expr, value):
-    assert evaluate_claim(expr, NS).value is value
+    assert evaluate_claim(expr, CLAIM_NS).value is value
 
 
 def test_claims_record_the_numbers_they_read():
-    ev = evaluate_claim("all(s.forward_distance > 0.8 for s in seeds)", NS)
+    ev = evaluate_claim("all(s.forward_distance > 0.8 for s in seeds)", CLAIM_NS)
     assert ev.value is False
     assert ev.seen == [
         ("seeds[0].forward_distance", 0.9),
@@ -142,7 +218,7 @@ def test_claims_record_the_numbers_they_read():
 )
 def test_claims_refuse_everything_outside_the_whitelist(expr):
     with pytest.raises((ClaimInvalid, ValueUnknown)):
-        evaluate_claim(expr, NS)
+        evaluate_claim(expr, CLAIM_NS)
 
 
 SOURCE = """\
@@ -282,8 +358,6 @@ def test_raw_html_is_text_and_unsafe_links_are_refused():
 
 
 def test_the_authoring_guide_states_the_format_table_as_the_code_has_it():
-    from build_site.values import FORMATS
-
     guide = (Path(__file__).resolve().parents[1] / "docs" / "authoring.md").read_text(
         encoding="utf-8"
     )
@@ -292,7 +366,7 @@ def test_the_authoring_guide_states_the_format_table_as_the_code_has_it():
         for line in guide.split("## Values")[1].split("Booleans read")[0].splitlines()
         if line.startswith("| `")
     ]
-    assert rows == [(pattern, description) for pattern, description, _ in FORMATS]
+    assert rows == [(kind, description) for kind, (description, _) in FORMATS.items()]
 
 
 def test_the_notebook_resolves_the_values_the_page_resolves():
@@ -300,11 +374,11 @@ def test_the_notebook_resolves_the_values_the_page_resolves():
     formatted on the page."""
     from build_site.notebook import markdown_with_values
 
-    v = "{{ seeds[1].forward_distance }}"
+    v = "{{ reference_run.final.forward_distance.mean }}"
     left_alone = f"`{v}` and \\{v}\n\n```\n{v}\n```\n\n    {v}\n"
     assert (
         markdown_with_values(f"Seed 1: {v}.\n\n- in a list {v}\n\n{left_alone}", NS)
-        == f"Seed 1: +1.100 m.\n\n- in a list +1.100 m\n\n{left_alone}"
+        == f"Seed 1: +1.200 m.\n\n- in a list +1.200 m\n\n{left_alone}"
     )
     assert (
         markdown_with_values("{{ not.there }}", NS) == "{{ not.there }}"

@@ -23,7 +23,8 @@ from test_build_support import (
 from build_site import write
 from build_site.errors import Diagnostics
 from build_site.robustness import load_robustness, stays_up
-from build_site.values import format_value
+from build_site.values import format_kind
+from common.formats import kinds
 
 GRID = f"{ARTIFACTS}/robustness.json"
 MD = f"{CHAPTER}/chapter.md"
@@ -69,7 +70,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         shown = [t.text() for t in el.iter("text")]
         assert shown == [
             f"{stays_up(c)} of {c['episodes']} up",
-            format_value("forward_distance", c["forward_distance_mean"]),
+            format_kind(kinds.METRES, c["forward_distance_mean"]),
         ]
     raw = html[
         html.index('id="robustness-svg"') : html.index(
@@ -94,7 +95,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
     assert len(rows) == len(expected)
     policy, c = expected[-1]
     assert rows[-1][0] == policy and rows[-1][3] == f"{stays_up(c)} of {c['episodes']}"
-    assert rows[-1][4] == format_value("forward_distance", c["forward_distance_mean"])
+    assert rows[-1][4] == format_kind(kinds.METRES, c["forward_distance_mean"])
 
 
 def test_missing_grid_names_the_file_and_the_command_that_makes_it(course):

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from . import kinds as k
+
 SUMMARY_KEYS = (
     "seed",
     "forward_distance",
@@ -29,6 +31,26 @@ AGGREGATE_KEYS = (
     *MEASURES,
     "per_start",
 )
+
+
+SUMMARY_KINDS = {
+    "seed": k.ID,
+    "forward_distance": k.METRES,
+    "mean_forward_velocity": k.METRES_PER_SECOND,
+    "episode_return": k.RETURN,
+    "length": k.LENGTH,
+}
+"""The kind of each number of an episode summary (`terminated` is a yes/no)."""
+AGGREGATE_KINDS = {
+    "episodes": k.COUNT,
+    "stays_up": k.COUNT,
+    "stays_up_frac": k.SHARE,
+    "length_mean": k.LENGTH,
+    "forward_distance": k.statistics(k.METRES),
+    "episode_return": k.statistics(k.RETURN),
+    "per_start": [SUMMARY_KINDS],
+}
+"""The kind of each number of an Aggregate (common/formats/kinds.py)."""
 
 
 def is_number(v) -> bool:

@@ -4,7 +4,33 @@ Written by chapters/ch2.5_walk/robustness.py, read by build_site/robustness.py (
 checks each cell and reports a problem at its line). Fields in docs/artifacts.md.
 """
 
+from . import kinds as k
+
 FORMAT = "zero2robot-robustness/1"
 FILE = "robustness.json"
 POLICIES = ("learned", "trot")
 """The policies a grid measures, in the order the poster shows them."""
+CELL_KINDS = {
+    "mass_scale": k.MULTIPLE,
+    "shove_scale": k.MULTIPLE,
+    "episodes": k.COUNT,
+    "stays_up_frac": k.SHARE,
+    "forward_distance_mean": k.METRES,
+    "forward_distance_sd": k.spread(k.METRES),
+}
+"""One cell of the grid: a torso mass and a shove, measured over `episodes` starts."""
+KINDS = {
+    "episodes_per_cell": k.COUNT,
+    "eval_seed": k.ID,
+    "seeds": [k.ID],
+    "mass_scales": [k.MULTIPLE],
+    "shove_scales": [k.MULTIPLE],
+    "shove": {
+        "force_n": k.NEWTONS,
+        "control_steps": k.STEPS,
+        "at_step": k.STEPS,
+        "direction": k.NUMBER,
+    },
+    "policies": {k.ANY_KEY: [[CELL_KINDS]]},
+}
+"""The kind of every number of the grid (common/formats/kinds.py)."""

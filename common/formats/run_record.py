@@ -11,7 +11,15 @@ docs/artifacts.md; `validate` checks the record's own shape, the caller the file
 from __future__ import annotations
 
 from . import actor_onnx, rollout
-from .episode import aggregate_problems, is_int, is_number, summary_problems
+from . import kinds as k
+from .episode import (
+    AGGREGATE_KINDS,
+    SUMMARY_KINDS,
+    aggregate_problems,
+    is_int,
+    is_number,
+    summary_problems,
+)
 
 FORMAT = "zero2robot-run/2"
 FILE = "run.json"
@@ -55,6 +63,58 @@ EVALS_COLUMNS = (
     "return_action",
 )
 """training_evals.csv: one row per start of every evaluation."""
+ARGS_KINDS = {
+    "seed": k.ID,
+    "total_steps": k.STEPS,
+    "hidden_dim": k.COUNT,
+    "batch_size": k.COUNT,
+    "buffer_size": k.COUNT,
+    "lr": k.NUMBER,
+    "gamma": k.NUMBER,
+    "tau": k.NUMBER,
+    "alpha": k.NUMBER,
+    "learning_starts": k.STEPS,
+    "eval_every": k.STEPS,
+    "eval_episodes": k.COUNT,
+    "final_eval_episodes": k.COUNT,
+    "eval_seed": k.ID,
+    "dr_mass_frac": k.TOLERANCE,
+    "threads": k.COUNT,
+}
+"""`args`: the trainer's command-line settings as it parsed them. A trainer's numeric
+flag that a page may show is declared here (the course's trainers share SAC's)."""
+KINDS = {
+    "args": ARGS_KINDS,
+    "seed": k.ID,
+    "machine": {
+        "cpu_count": k.COUNT,
+        "torch_threads": k.COUNT,
+        "cpu_steal_frac": k.FINE_SHARE,
+    },
+    "wall_clock_s": k.SECONDS,
+    "total_steps": k.STEPS,
+    "gait_emergence_step": k.STEPS,
+    "evaluation": {
+        "eval_seed": k.ID,
+        "curve_episodes": k.COUNT,
+        "final_episodes": k.COUNT,
+        "hero_seed": k.ID,
+    },
+    "final": AGGREGATE_KINDS,
+    "hero": {
+        "seed": k.ID,
+        "rank_by_distance": k.RANK,
+        "of": k.COUNT,
+        "summary": {
+            **SUMMARY_KINDS,
+            **{c: k.RETURN for c in EVALS_COLUMNS if c.startswith("return_")},
+        },
+    },
+    "baselines": {name: AGGREGATE_KINDS for name in BASELINES},
+    "snapshots": [{"step": k.STEPS}],
+}
+"""The kind of every number of the record (common/formats/kinds.py); the rest of its
+fields are text, yes/no or digests."""
 INT_COLUMNS = ("step", "episodes", "hero_length", "start", "seed", "length")
 BOOL_COLUMNS = ("hero_terminated", "terminated")
 

@@ -36,6 +36,7 @@ REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
 
 from common.atomic import atomic_write_text  # noqa: E402
+from common.formats.exercise import FORMAT  # noqa: E402
 from common.run_output import cpu_ticks, steal_share  # noqa: E402
 from common.stats import aggregate  # noqa: E402
 from tools.sweep import load_spec, run_sweep  # noqa: E402
@@ -59,7 +60,6 @@ SMOKE_FLAGS = (
 )
 WALKS_AT = 0.5
 """Metres: a seed walks when its final policy's mean distance is beyond this."""
-FORMAT = "zero2robot-exercise/1"
 
 
 def sweep(name: str, root: Path) -> dict:
