@@ -343,28 +343,34 @@ def check_fresh(
 
 # -- the poster ------------------------------------------------------------------------
 
-CELL_W, CELL_H = 92.0, 46.0
-ROW_LABEL_W, TOP_H, PANEL_GAP, LEGEND_H = 70.0, 58.0, 28.0, 66.0
-MIN_OPACITY = 0.06
-"""The shade of a cell where no start stays up: faint, so it still reads as a cell."""
+CELL_W, CELL_H = 80.0, 44.0
+ROW_LABEL_W, TOP_H, PANEL_GAP, LEGEND_H = 56.0, 58.0, 22.0, 100.0
+MIN_OPACITY, MAX_OPACITY = 0.06, 0.72
+"""The shade of a cell where no start stays up (faint, so it still reads as a cell) and
+where all do: no darker, so the cell's text keeps WCAG AA contrast on it in light and
+dark mode (style.css's --z2r-shade is a blue chosen for that)."""
+WIDEST = 1.35
+"""The poster is drawn at most this many CSS px per SVG unit: the panels are stacked
+for a phone's width, and a wide column would otherwise blow them up."""
 STYLE = (
     "<style>"
+    "#robustness-svg text{font-size:12px}"
     "#robustness-svg .fg{fill:var(--z2r-fg,currentColor)}"
     "#robustness-svg .muted{fill:var(--z2r-muted,currentColor)}"
-    "#robustness-svg .halo{stroke:var(--z2r-bg,Canvas);stroke-width:3px;"
-    "paint-order:stroke;stroke-linejoin:round;font-size:12px}"
     "#robustness-svg .strong{font-weight:600}"
-    "#robustness-svg rect.shade{fill:var(--z2r-accent,currentColor);"
+    "#robustness-svg rect.shade{fill:var(--z2r-shade,var(--z2r-accent,currentColor));"
     "stroke:var(--z2r-grid,currentColor);stroke-width:1}"
     "#robustness-svg rect.fell{stroke:var(--z2r-fall,currentColor);stroke-width:2;"
     "stroke-dasharray:5 3}"
     "#robustness-svg rect.fell-key{fill:none}"
     "#robustness-svg .title-learned{fill:var(--z2r-learned,currentColor);"
-    "font-weight:700}"
-    "#robustness-svg .title-trot{fill:var(--z2r-trot,currentColor);font-weight:700}"
+    "font-weight:700;font-size:14px}"
+    "#robustness-svg .title-trot{fill:var(--z2r-trot,currentColor);font-weight:700;"
+    "font-size:14px}"
     "</style>"
 )
-"""The poster's colours, once: classes over the --z2r-* variables (light and dark)."""
+"""The poster's colours and sizes, once: classes over the --z2r-* variables (light and
+dark)."""
 
 
 SPREAD_OF_METRES = kinds.spread(kinds.METRES)
@@ -376,7 +382,7 @@ def multiple(v: float) -> str:
 
 
 def _shade(frac: float) -> str:
-    return n(MIN_OPACITY + (1.0 - MIN_OPACITY) * frac)
+    return n(MIN_OPACITY + (MAX_OPACITY - MIN_OPACITY) * frac)
 
 
 def _cell_svg(x: float, y: float, cell: dict, policy: str) -> str:
@@ -391,81 +397,84 @@ def _cell_svg(x: float, y: float, cell: dict, policy: str) -> str:
         f'height="{n(CELL_H - 2)}" class="{shade}" '
         f'fill-opacity="{_shade(cell["stays_up_frac"])}"/>'
         f'<text x="{n(x + CELL_W / 2)}" y="{n(y + 19)}" text-anchor="middle" '
-        f'class="fg halo strong">{up} of {k} up</text>'
-        f'<text x="{n(x + CELL_W / 2)}" y="{n(y + 36)}" text-anchor="middle" '
-        f'class="fg halo">{escape(dist)}</text></g>'
+        f'class="fg strong">{up} of {k}</text>'
+        f'<text x="{n(x + CELL_W / 2)}" y="{n(y + 35)}" text-anchor="middle" '
+        f'class="fg">{escape(dist)}</text></g>'
     )
 
 
-def _panel_svg(x0: float, grid: Robustness, policy: str) -> str:
+def _panel_svg(y0: float, grid: Robustness, policy: str) -> str:
     masses, shoves = grid.mass_scales, grid.shove_scales
     grid_w = CELL_W * len(shoves)
     parts = [
-        f'<text x="{n(x0 + ROW_LABEL_W + grid_w / 2)}" y="16" text-anchor="middle" '
-        f'class="title-{policy}">'
-        f"{policy}</text>",
-        f'<text x="{n(x0 + ROW_LABEL_W + grid_w / 2)}" y="33" text-anchor="middle" '
-        f'class="muted">shove (× {grid.data["shove"]["force_n"]:g} N)</text>',
+        f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 16)}" '
+        f'text-anchor="middle" class="title-{policy}">{policy}</text>',
+        f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 33)}" '
+        f'text-anchor="middle" class="muted">'
+        f"shove (× {grid.data['shove']['force_n']:g} N)</text>",
     ]
     for j, s in enumerate(shoves):
         parts.append(
-            f'<text x="{n(x0 + ROW_LABEL_W + (j + 0.5) * CELL_W)}" y="{n(TOP_H - 6)}" '
-            f'text-anchor="middle" class="fg">{multiple(s)}</text>'
+            f'<text x="{n(ROW_LABEL_W + (j + 0.5) * CELL_W)}" '
+            f'y="{n(y0 + TOP_H - 6)}" text-anchor="middle" class="fg">'
+            f"{multiple(s)}</text>"
         )
     for i, m in enumerate(masses):
-        y = TOP_H + i * CELL_H
+        y = y0 + TOP_H + i * CELL_H
         parts.append(
-            f'<text x="{n(x0 + ROW_LABEL_W - 8)}" y="{n(y + CELL_H / 2 + 4)}" '
+            f'<text x="{n(ROW_LABEL_W - 6)}" y="{n(y + CELL_H / 2 + 4)}" '
             f'text-anchor="end" class="fg">{multiple(m)}</text>'
         )
         parts += [
-            _cell_svg(x0 + ROW_LABEL_W + j * CELL_W, y, cell, policy)
+            _cell_svg(ROW_LABEL_W + j * CELL_W, y, cell, policy)
             for j, cell in enumerate(grid.cells(policy)[i])
         ]
-    mid = TOP_H + CELL_H * len(masses) / 2
+    mid = y0 + TOP_H + CELL_H * len(masses) / 2
     parts.append(
-        f'<text x="{n(x0 + 12)}" y="{n(mid)}" text-anchor="middle" '
-        f'transform="rotate(-90 {n(x0 + 12)} {n(mid)})" class="muted">'
-        "torso mass</text>"
+        f'<text x="12" y="{n(mid)}" text-anchor="middle" '
+        f'transform="rotate(-90 12 {n(mid)})" class="muted">torso mass</text>'
     )
     return f'<g class="robustness-panel" data-policy="{policy}">{"".join(parts)}</g>'
 
 
 def _legend_svg(y: float, k: int) -> str:
+    lines = (
+        f"upper line and shade: of {k} starts,",
+        "how many stay up the whole episode;",
+        "lower line: their mean forward distance",
+    )
     parts = [
-        f'<text x="{n(ROW_LABEL_W)}" y="{n(y + 14)}" class="muted">'
-        "shade and upper line: "
-        f"starts of {k} that stay up the whole episode</text>",
-        f'<text x="{n(ROW_LABEL_W)}" y="{n(y + 31)}" class="muted">'
-        "lower line: their mean "
-        f"forward distance</text>",
+        f'<text x="{n(ROW_LABEL_W)}" y="{n(y + 14 + 16 * i)}" class="muted">{t}</text>'
+        for i, t in enumerate(lines)
     ]
-    x = ROW_LABEL_W
+    x, key_y = ROW_LABEL_W, y + 14 + 16 * len(lines)
     for up in sorted({0, k // 2, k}):
         parts.append(
-            f'<rect x="{n(x)}" y="{n(y + 40)}" width="28" height="18" class="shade" '
-            f'fill-opacity="{_shade(up / k)}"/>'
-            f'<text x="{n(x + 34)}" y="{n(y + 54)}" class="fg">{up}</text>'
+            f'<rect x="{n(x)}" y="{n(key_y - 13)}" width="28" height="18" '
+            f'class="shade" fill-opacity="{_shade(up / k)}"/>'
+            f'<text x="{n(x + 34)}" y="{n(key_y + 1)}" class="fg">{up}</text>'
         )
-        x += 70
+        x += 62
     parts.append(
-        f'<rect x="{n(x + 10)}" y="{n(y + 40)}" width="28" height="18" '
+        f'<rect x="{n(ROW_LABEL_W)}" y="{n(key_y + 12)}" width="28" height="18" '
         f'class="fell fell-key"/>'
-        f'<text x="{n(x + 44)}" y="{n(y + 54)}" class="fg">some starts fell</text>'
+        f'<text x="{n(ROW_LABEL_W + 34)}" y="{n(key_y + 26)}" class="fg">'
+        "some starts fell</text>"
     )
     return f'<g class="robustness-legend">{"".join(parts)}</g>'
 
 
 def robustness_svg(grid: Robustness) -> str:
-    """Learned and trot side by side: per cell, the share of starts that stay up and
-    their mean distance."""
-    panel_w = ROW_LABEL_W + CELL_W * len(grid.shove_scales)
-    grid_h = TOP_H + CELL_H * len(grid.mass_scales)
+    """Learned above trot: per cell, the share of starts that stay up and their mean
+    distance. Stacked, so it reads at a phone's width with text of 12 px."""
+    width = ROW_LABEL_W + CELL_W * len(grid.shove_scales)
+    panel_h = TOP_H + CELL_H * len(grid.mass_scales)
     body = "".join(
-        _panel_svg(p * (panel_w + PANEL_GAP), grid, name)
+        _panel_svg(p * (panel_h + PANEL_GAP), grid, name)
         for p, name in enumerate(POLICIES)
     )
-    body = STYLE + body + _legend_svg(grid_h + 6, grid.episodes)
+    grids_h = len(POLICIES) * panel_h + (len(POLICIES) - 1) * PANEL_GAP
+    body = STYLE + body + _legend_svg(grids_h + 6, grid.episodes)
     shove = grid.data["shove"]
     cells = "; ".join(  # a row per policy and mass: per shove, starts up and distance
         f"{name}, mass {multiple(row[0]['mass_scale'])}: "
@@ -485,11 +494,13 @@ def robustness_svg(grid: Robustness) -> str:
     )
     return shell(
         "robustness-svg",
-        2 * panel_w + PANEL_GAP,
-        grid_h + LEGEND_H + 6,
+        width,
+        grids_h + LEGEND_H + 6,
         "Robustness: staying up and distance as torso mass and shove grow",
         desc,
         body,
+        smallest_text=12.0,
+        widest=WIDEST,
     )
 
 

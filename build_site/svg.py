@@ -12,6 +12,11 @@ from __future__ import annotations
 import re
 from html import escape
 
+READABLE_PX = 11.0
+"""The smallest text a poster may render, in CSS px."""
+SMALLEST_TEXT = 11.0
+"""The smallest font size, in SVG units, the posters' styles give their text."""
+
 
 def n(v: float) -> str:
     """A coordinate with at most 2 decimals and no trailing zeros: small files, stable
@@ -38,15 +43,24 @@ def shell(
     desc: str,
     body: str,
     data: dict | None = None,
+    smallest_text: float = SMALLEST_TEXT,
+    widest: float | None = None,
 ) -> str:
     """The `<svg>` element around a poster's drawing, with its accessible title and
-    description."""
+    description. `smallest_text`: the poster's smallest font size in SVG units; the
+    poster never renders narrower than makes that READABLE_PX, so on a narrow screen it
+    keeps its size and its figure scrolls sideways instead. `widest`: at most this many
+    CSS px per SVG unit, for a poster laid out for a phone."""
+    style = f"min-width:{n(width * READABLE_PX / smallest_text)}px" + (
+        f";max-width:{n(width * widest)}px" if widest else ""
+    )
     data_attrs = " ".join(
         f'data-{k}="{escape(str(v), quote=True)}"' for k, v in (data or {}).items()
     )
     return (
         f'<svg xmlns="http://www.w3.org/2000/svg" id="{poster_id}" class="poster-svg" '
         f'viewBox="0 0 {n(width)} {n(height)}" role="img" '
+        f'style="{style}" '
         f'aria-labelledby="{poster_id}-title '
         f'{poster_id}-desc"{" " + data_attrs if data_attrs else ""}>'
         f'<title id="{poster_id}-title">{escape(title)}</title>'

@@ -69,7 +69,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         assert int(el.attrs["data-stays-up"]) == stays_up(c)
         shown = [t.text() for t in el.iter("text")]
         assert shown == [
-            f"{stays_up(c)} of {c['episodes']} up",
+            f"{stays_up(c)} of {c['episodes']}",
             format_kind(kinds.METRES, c["forward_distance_mean"]),
         ]
     raw = html[
@@ -78,7 +78,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         )
     ]
     assert (
-        "var(--z2r-accent" in raw
+        "var(--z2r-shade" in raw
         and 'fill-opacity="' in raw
         and "var(--z2r-learned" in raw
     )

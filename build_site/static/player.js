@@ -5,8 +5,8 @@
  * Our own small script, no framework, no bundler, a classic script so it also runs from
  * file://. The poster is frame 0: the viewer moves the poster's per-geom elements
  * (id="hero-geom-<geom>") rigidly with their bodies, scrolls the ground with a camera
- * that follows the torso, and updates the progress bar, the distance readout and a gait
- * strip.
+ * that frames the whole body (from the drawn geoms' extents, whatever the robot), and
+ * updates the progress bar, the distance readout and a gait strip.
  *
  * Frames come from a frame source, and the viewer does not know which:
  *   RecordedSource  poses baked at build time by MuJoCo's kinematics (player.py); needs
@@ -30,8 +30,11 @@
   var SVGNS = "http://www.w3.org/2000/svg";
   // live play never runs more than this per animation frame
   var MAX_STEPS_PER_FRAME = 16;
-  var ZOOM_BEHIND = 0.8,
-    ZOOM_AHEAD = 1.6; // metres of the close-up window around the torso
+  // The close-up window: at least ZOOM_MIN metres wide where the stage has the room, never
+  // drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a phone),
+  // and always the body's widest extent plus ZOOM_AIR metres each side.
+  var ZOOM_MIN = 2.4,
+    ZOOM_AIR = 0.25;
 
   /* As build_site/values.py formats distances and velocities everywhere on the site:
    * signed, 3 decimals, and never "-0.000". */
@@ -112,6 +115,12 @@
       x: function (wx) {
         return ox + scale * wx;
       },
+      worldX: function (sx) {
+        return (sx - ox) / scale;
+      },
+      worldZ: function (sy) {
+        return (oy - sy) / scale;
+      },
       y: function (wz) {
         return oy - scale * wz;
       },
@@ -188,13 +197,59 @@
     return isFinite(x) ? map.x(x) : 0;
   }
 
+  /* A geom element's outline in its body's frame at the poster's pose `ref`: the points
+   * (metres) its shape is swept around and the radius around them (a line's half stroke,
+   * a circle's radius), read from the drawing itself. */
+  function geomOutline(g, svg, map, ref) {
+    var el = g.el,
+      pts = [],
+      r = 0;
+    if (el.tagName === "line") {
+      pts = [
+        [el.x1.baseVal.value, el.y1.baseVal.value],
+        [el.x2.baseVal.value, el.y2.baseVal.value],
+      ];
+      r = parseFloat(getComputedStyle(el).strokeWidth) / 2 || 0;
+    } else if (el.tagName === "circle") {
+      pts = [[el.cx.baseVal.value, el.cy.baseVal.value]];
+      r = el.r.baseVal.value;
+    } else {
+      var bb = el.getBBox();
+      pts = [
+        [bb.x, bb.y],
+        [bb.x + bb.width, bb.y],
+        [bb.x, bb.y + bb.height],
+        [bb.x + bb.width, bb.y + bb.height],
+      ];
+    }
+    var m = el.transform.baseVal.consolidate();
+    var b = g.body * 3,
+      c = Math.cos(ref[b + 2]),
+      s = Math.sin(ref[b + 2]);
+    return {
+      body: g.body,
+      r: r / map.scale,
+      points: pts.map(function (q) {
+        if (m) {
+          var pt = svg.createSVGPoint();
+          pt.x = q[0];
+          pt.y = q[1];
+          pt = pt.matrixTransform(m.matrix);
+          q = [pt.x, pt.y];
+        }
+        var dx = map.worldX(q[0]) - ref[b],
+          dz = map.worldZ(q[1]) - ref[b + 1];
+        return [c * dx + s * dz, -s * dx + c * dz];
+      }),
+    };
+  }
+
   // -- the viewer: the poster's SVG, moved
   // -------------------------------------------------
   function Viewer(root, svg, rec) {
     this.svg = svg;
     this.map = svgMapping(svg);
     this.ref = new RecordedSource(rec).poses(0); // the poses the poster was drawn at
-    this.torso = rec.torso_body;
     this.geoms = [];
     for (var name in rec.geom_body) {
       var el = svg.querySelector("#hero-geom-" + CSS.escape(name));
@@ -217,43 +272,103 @@
       rec.feet,
       rec.episode_steps
     );
-    // The poster shows the whole walk at once; the moving robot gets a close-up: a
-    // window
-    // ZOOM_BEHIND metres behind to ZOOM_AHEAD metres ahead of where the torso is drawn.
+    // The poster shows the whole walk at once; the moving robot gets a close-up that
+    // frames the body: each geom's drawn outline, in its body's frame, is what is kept in
+    // view, so the camera knows no body names.
     this.posterViewBox = svg.getAttribute("viewBox");
+    this.outlines = this.geoms.map(function (g) {
+      return geomOutline(g, svg, this.map, this.ref);
+    }, this);
+    this.refCentre = this.extent(this.ref).centre;
+    this.leavePoster();
+    this.setRecording(rec);
+    var self = this;
+    window.addEventListener("resize", function () {
+      self.frameWindow();
+      if (self.lastFrame) self.draw(self.lastFrame.f, self.lastFrame.live);
+    });
+  }
+  /* Where the drawn body reaches at `poses`: x from lo to hi, z up to top (metres). */
+  Viewer.prototype.extent = function (poses) {
+    var lo = Infinity,
+      hi = -Infinity,
+      top = -Infinity;
+    for (var i = 0; i < this.outlines.length; i++) {
+      var o = this.outlines[i],
+        b = o.body * 3,
+        c = Math.cos(poses[b + 2]),
+        s = Math.sin(poses[b + 2]);
+      for (var k = 0; k < o.points.length; k++) {
+        var lx = o.points[k][0],
+          lz = o.points[k][1];
+        var x = poses[b] + c * lx - s * lz,
+          z = poses[b + 1] + s * lx + c * lz;
+        lo = Math.min(lo, x - o.r);
+        hi = Math.max(hi, x + o.r);
+        top = Math.max(top, z + o.r);
+      }
+    }
+    return { lo: lo, hi: hi, top: top, centre: (lo + hi) / 2 };
+  };
+  /* The episode being drawn: its final distance fills the progress bar, and the close-up
+   * is sized to the widest and tallest the body gets in it. */
+  Viewer.prototype.setRecording = function (rec) {
+    this.finalDistance = rec.final_distance;
+    this.gait.clear();
+    var source = new RecordedSource(rec),
+      span = 0,
+      top = -Infinity;
+    for (var i = 0; i < source.length; i++) {
+      var e = this.extent(source.poses(i));
+      span = Math.max(span, e.hi - e.lo);
+      top = Math.max(top, e.top);
+    }
+    this.span = span;
+    this.top = top;
+    this.frameWindow();
+  };
+  /* The close-up's viewBox for the body's span and the stage's width in CSS px, centred
+   * where the poster drew the body at frame 0 (the camera moves the body there). */
+  Viewer.prototype.frameWindow = function () {
     var vb = this.posterViewBox.split(/[\s,]+/).map(Number),
-      torsoX = this.map.x(this.ref[this.torso * 3]);
-    var left = Math.max(vb[0], torsoX - ZOOM_BEHIND * this.map.scale);
-    this.zoomViewBox = [left, vb[1], (ZOOM_BEHIND + ZOOM_AHEAD) * this.map.scale, vb[3]]
+      map = this.map,
+      px = this.svg.getBoundingClientRect().width || vb[2];
+    var need = this.span + 2 * ZOOM_AIR,
+      metres = Math.max(need, Math.min(ZOOM_MIN, px / map.scale));
+    var top = Math.min(vb[1], map.y(this.top + ZOOM_AIR / 2)),
+      bottom = vb[1] + vb[3];
+    this.windowMetres = metres;
+    this.zoomViewBox = [
+      map.x(this.refCentre) - (metres * map.scale) / 2,
+      top,
+      metres * map.scale,
+      bottom - top,
+    ]
       .map(function (v) {
         return v.toFixed(2);
       })
       .join(" ");
-    this.setRecording(rec, true);
-  }
-  /* The episode being drawn: its final distance fills the progress bar; `isPoster` says
-   * it is the one the poster's filmstrip shows (its ghosts then show at frame 0). */
-  Viewer.prototype.setRecording = function (rec, isPoster) {
-    this.finalDistance = rec.final_distance;
-    this.isPoster = isPoster;
-    this.gait.clear();
+    this.svg.setAttribute("viewBox", this.zoomViewBox);
   };
-  /* Ghosts belong to the filmstrip poster: shown only while the drawing is its frame 0;
-     any other frame is drawn in the close-up window. */
-  Viewer.prototype.showGhosts = function (on) {
-    if (on === this.ghostsShown) return;
-    for (var i = 0; i < this.ghosts.length; i++)
-      this.ghosts[i].style.display = on ? "" : "none";
-    this.svg.setAttribute("viewBox", on ? this.posterViewBox : this.zoomViewBox);
-    this.ghostsShown = on;
+  /* Ghosts belong to the filmstrip poster, which only a page without JS shows: the
+     player draws every frame, the first too, in the close-up window. */
+  Viewer.prototype.leavePoster = function () {
+    for (var i = 0; i < this.ghosts.length; i++) this.ghosts[i].style.display = "none";
+    this.svg.style.minWidth = "0"; // the poster's own minimum is for its filmstrip
   };
   Viewer.prototype.draw = function (f, live) {
-    this.showGhosts(!live && this.isPoster && f.step === 0);
+    this.lastFrame = { f: f, live: live };
     var map = this.map,
       ref = this.ref,
       p = f.poses,
-      t = this.torso * 3;
-    var cam = p[t] - ref[t]; // the camera follows the torso along x
+      e = this.extent(p);
+    if (e.hi - e.lo > this.span || e.top > this.top) {
+      // a live body reaching further than the recording did: widen the window to it
+      this.span = Math.max(this.span, e.hi - e.lo);
+      this.top = Math.max(this.top, e.top);
+      this.frameWindow();
+    }
+    var cam = e.centre - this.refCentre; // the camera keeps the body's middle in the middle
     for (var i = 0; i < this.geoms.length; i++) {
       var g = this.geoms[i],
         b = g.body * 3;
@@ -304,8 +419,10 @@
 
   // -- the gait strip: stance bars per foot that grow with the episode, a cursor at now
   // -----
-  var GAIT_WIDTH = 500,
-    GAIT_ROW = 10,
+  // One SVG unit is one CSS px (the viewBox follows the strip's width), so the feet's
+  // labels read at their CSS size on any screen.
+  var GAIT_WIDTH = 530,
+    GAIT_ROW = 15,
     GAIT_LABEL = 30;
   function GaitStrip(svg, feet, steps) {
     this.svg = svg;
@@ -313,10 +430,8 @@
     this.steps = steps;
     this.paths = [];
     if (!svg) return;
-    svg.setAttribute(
-      "viewBox",
-      "0 0 " + (GAIT_WIDTH + GAIT_LABEL) + " " + (feet.length * GAIT_ROW + 4)
-    );
+    this.width = GAIT_WIDTH;
+    svg.setAttribute("viewBox", "0 0 " + GAIT_WIDTH + " " + (feet.length * GAIT_ROW + 4));
     for (var k = 0; k < feet.length; k++) {
       var label = document.createElementNS(SVGNS, "text");
       label.setAttribute("x", "0");
@@ -337,7 +452,7 @@
     this.clear();
   }
   GaitStrip.prototype.x = function (step) {
-    return GAIT_LABEL + (GAIT_WIDTH * step) / this.steps;
+    return GAIT_LABEL + ((this.width - GAIT_LABEL - 2) * step) / this.steps;
   };
   GaitStrip.prototype.clear = function () {
     this.drawn = 0;
@@ -350,6 +465,13 @@
   };
   GaitStrip.prototype.draw = function (contacts, step) {
     if (!this.svg) return;
+    var px = Math.round(this.svg.getBoundingClientRect().width);
+    if (px > GAIT_LABEL && px !== this.width) {
+      this.width = px; // shown, or resized: draw the strip again at the new width
+      var h = this.svg.viewBox.baseVal.height;
+      this.svg.setAttribute("viewBox", "0 0 " + px + " " + h);
+      this.clear();
+    }
     if (contacts.length < this.drawn) this.clear();
     var w = (this.x(1) - this.x(0)).toFixed(3),
       k;
@@ -727,7 +849,7 @@
         self.policyKey = key;
         self.rec = rec;
         self.source = new RecordedSource(rec);
-        self.viewer.setRecording(rec, key === "final");
+        self.viewer.setRecording(rec);
         self.$("scrub").max = String(self.source.length - 1);
         self.showPolicy();
         self.say("");
