@@ -245,9 +245,9 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
                 f'data-frame="{t}">{body}</g>{label}'
             )
         else:
-            parts.append(
+            parts.append(  # the label outside the faded ghost, so it keeps its contrast
                 f'<g class="hero-frame hero-ghost" data-frame="{t}" '
-                f'opacity="0.45">{body}{label}</g>'
+                f'opacity="0.45">{body}</g>{label}'
             )
     parts.append(_progress(m, start_x, end_x, distance))
 

@@ -266,7 +266,7 @@
     // with travel.
     this.progressAnchor = startSvgX(svg, this.map);
     // the poster's moments
-    this.ghosts = svg.querySelectorAll(".hero-ghost, #hero-body + .frame-label");
+    this.ghosts = svg.querySelectorAll(".hero-ghost, .frame-label");
     this.gait = new GaitStrip(
       root.querySelector(".z2r-gait"),
       rec.feet,

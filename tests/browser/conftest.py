@@ -51,6 +51,18 @@ FIXTURE_RUN = (
 """The fixture course's v2 run (lookup-table actors standing in for learned ones)."""
 
 
+SCREENSHOTS = pytest.StashKey[Path]()
+"""Where test_layout.py left this run's screenshots, for the summary to name."""
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    folder = config.stash.get(SCREENSHOTS, None)
+    if folder is not None:
+        terminalreporter.write_line(
+            f"layout screenshots, one per page, width and scheme: {folder}"
+        )
+
+
 def pytest_collection_modifyitems(items):
     if CHROMIUM.exists():
         return

@@ -1,0 +1,126 @@
+"""What a reader sees, measured in the page: the checks test_layout.py runs in Chromium.
+
+axe-core and the Nu checker pass pages that still read badly: a table cut off in a
+scroller, text inside an SVG at 7 px, a robot half out of its viewer. Each check here
+is one `page.evaluate` returning what it found, so a failure lists every offender.
+"""
+
+from __future__ import annotations
+
+READABLE_PX = 11.0
+"""The smallest SVG text a page may render, in CSS px."""
+AA_NORMAL, AA_LARGE = 4.5, 3.0
+"""WCAG 2 AA contrast for normal text and for large text (24 px, or 18.66 px bold)."""
+
+OVERFLOW = """() => {
+  const W = document.documentElement.clientWidth, out = [];
+  if (document.documentElement.scrollWidth > W)
+    out.push(`the page scrolls sideways: ${document.documentElement.scrollWidth} px in ${W}`);
+  for (const el of document.body.querySelectorAll('*')) {
+    if (el.closest('svg')) continue;  // an SVG's drawing: the text checks look inside
+    const s = getComputedStyle(el);
+    if (s.display === 'inline' || s.display === 'contents' || !el.clientWidth) continue;
+    if (el.scrollWidth <= el.clientWidth + 1) continue;
+    if (s.overflowX === 'auto' || s.overflowX === 'scroll') continue;  // by design
+    out.push(`${el.tagName.toLowerCase()}${el.id ? '#' + el.id : ''}.${el.className}: ` +
+      `content ${el.scrollWidth} px in a ${el.clientWidth}-px box (overflow-x ${s.overflowX})`);
+  }
+  return out;
+}"""  # noqa: E501
+"""Horizontal page scroll, and every element whose content is wider than its box
+without scrolling by design (overflow-x auto or scroll: code blocks, wide tables,
+posters on a phone)."""
+
+TABLES_FIT = """() => [...document.querySelectorAll('table')]
+  .map(t => [t.closest('[aria-labelledby]') || t.parentElement, t])
+  .filter(([box, t]) => t.offsetWidth > box.clientWidth + 1)
+  .map(([box, t]) => `${t.className}: ${t.offsetWidth} px wide in a ${box.clientWidth}-px column`)"""  # noqa: E501
+"""Tables wider than their column: on a wide screen none may hide its last columns in a
+scroller."""
+
+SVG_TEXT = """([readable, normal, large]) => {
+  const rgba = c => { const m = /rgba?\\(([^)]+)\\)/.exec(c); if (!m) return null;
+    const v = m[1].split(/[\\s,\\/]+/).filter(Boolean).map(Number);
+    return [v[0], v[1], v[2], v.length > 3 ? v[3] : 1]; };
+  const over = (top, a, under) => top.map((c, i) => i < 3 ? c * a + under[i] * (1 - a) : 1);
+  const lum = c => { const f = v => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; };
+    return 0.2126 * f(c[0]) + 0.7152 * f(c[1]) + 0.0722 * f(c[2]); };
+  const ratio = (a, b) => { const [x, y] = [lum(a), lum(b)].sort((p, q) => q - p); return (x + 0.05) / (y + 0.05); };
+  const shown = el => { for (let a = el; a; a = a.parentElement) {
+      const s = getComputedStyle(a); if (s.display === 'none' || s.visibility === 'hidden') return false; }
+    return true; };
+  const alpha = (el, svg) => { let a = 1; for (let e = el; e && e !== svg.parentElement; e = e.parentElement)
+      a *= Number(getComputedStyle(e).opacity); return a; };
+  const page = el => { for (let a = el; a; a = a.parentElement) {
+      const c = rgba(getComputedStyle(a).backgroundColor); if (c && c[3] > 0) return c; }
+    return rgba(getComputedStyle(document.documentElement).backgroundColor) || [255, 255, 255, 1]; };
+  const out = []; let checked = 0;
+  for (const svg of document.querySelectorAll('svg')) {
+    if (!shown(svg)) continue;
+    const view = svg.getBoundingClientRect();
+    const shapes = [...svg.querySelectorAll('rect, circle, ellipse, polygon, path')];
+    for (const t of svg.querySelectorAll('text')) {
+      const r = t.getBoundingClientRect();
+      if (!r.width || !shown(t)) continue;
+      if (r.right <= view.left || r.left >= view.right || r.bottom <= view.top || r.top >= view.bottom)
+        continue;  // outside the viewBox: not on screen
+      checked++;
+      const st = getComputedStyle(t), m = t.getScreenCTM(), px = parseFloat(st.fontSize) * Math.hypot(m.a, m.b);
+      const name = `${svg.id || svg.getAttribute('class')}: "${t.textContent.trim().slice(0, 40)}"`;
+      if (px < readable - 0.05) out.push(`${name} renders at ${px.toFixed(1)} px`);
+      // what is painted behind the text's middle: the page, then each shape before it
+      const bb = t.getBBox(), mid = new DOMPoint(bb.x + bb.width / 2, bb.y + bb.height / 2).matrixTransform(m);
+      let behind = page(svg);
+      for (const sh of shapes) {
+        if (t.compareDocumentPosition(sh) & Node.DOCUMENT_POSITION_FOLLOWING) break;
+        const s = getComputedStyle(sh), fill = rgba(s.fill);
+        if (!fill || !shown(sh)) continue;
+        const ctm = sh.getScreenCTM();
+        if (!ctm || !(ctm.a * ctm.d - ctm.b * ctm.c)) continue;  // squashed flat: paints nothing
+        if (!sh.isPointInFill(mid.matrixTransform(ctm.inverse()))) continue;
+        behind = over(fill, fill[3] * Number(s.fillOpacity) * alpha(sh, svg), behind);
+      }
+      const fill = rgba(st.fill);
+      if (!fill) { out.push(`${name} has no plain fill (${st.fill})`); continue; }
+      const ink = over(fill, fill[3] * Number(st.fillOpacity) * alpha(t, svg), behind);
+      const bold = Number(st.fontWeight) >= 700, need = px >= 24 || (bold && px >= 18.66) ? large : normal;
+      const c = ratio(ink, behind);
+      if (c < need) out.push(`${name} has contrast ${c.toFixed(2)} (needs ${need}): ` +
+        `rgb(${ink.slice(0, 3).map(Math.round)}) on rgb(${behind.slice(0, 3).map(Math.round)})`);
+    }
+  }
+  return {checked, problems: out};
+}"""  # noqa: E501
+"""Every SVG text on screen: its rendered size (font size times the SVG's scale) and its
+contrast against what is painted behind its middle (the page's background, then each
+filled shape before it in paint order that covers that point, composited with its
+opacity). axe-core does not look at text inside SVG."""
+
+GEOMS_IN_VIEW = """() => {
+  const svg = document.querySelector('.z2r-stage svg'),
+    scrub = document.querySelector('.z2r-player [data-act="scrub"]');
+  const geoms = [...svg.querySelectorAll('[id^="hero-geom-"]')], out = [];
+  const last = Number(scrub.max);
+  for (let i = 0; i <= last; i++) {
+    scrub.value = String(i);
+    scrub.dispatchEvent(new Event('input'));
+    const box = svg.getBoundingClientRect();
+    for (const el of geoms) {
+      const m = el.getScreenCTM(), k = Math.hypot(m.a, m.b);
+      const line = el.tagName === 'line';
+      const pts = line ? [[el.x1, el.y1], [el.x2, el.y2]] : [[el.cx, el.cy]];
+      const r = line ? parseFloat(getComputedStyle(el).strokeWidth) / 2 : el.r.baseVal.value;
+      for (const [x, y] of pts) {
+        const p = new DOMPoint(x.baseVal.value, y.baseVal.value).matrixTransform(m);
+        if (p.x - r * k < box.left - 0.5 || p.x + r * k > box.right + 0.5 ||
+            p.y - r * k < box.top - 0.5 || p.y + r * k > box.bottom + 0.5)
+          out.push(`step ${i}: ${el.id} at (${Math.round(p.x - box.left)}, ` +
+            `${Math.round(p.y - box.top)}) in a ${Math.round(box.width)}x${Math.round(box.height)} viewer`);
+      }
+    }
+  }
+  return {frames: last + 1, geoms: geoms.length, outside: out};
+}"""  # noqa: E501
+"""Every frame of the recorded episode, drawn by scrubbing to it: each geom of the
+robot (a line's end points padded by half its stroke, a circle padded by its radius)
+inside the viewer's box."""
