@@ -30,9 +30,9 @@
   var SVGNS = "http://www.w3.org/2000/svg";
   // live play never runs more than this per animation frame
   var MAX_STEPS_PER_FRAME = 16;
-  // The close-up window: at least ZOOM_MIN metres wide where the stage has the room, never
-  // drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a phone),
-  // and always the body's widest extent plus ZOOM_AIR metres each side.
+  // The close-up window: at least ZOOM_MIN metres wide where the stage has the room,
+  // never drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a
+  // phone), and always the body's widest extent plus ZOOM_AIR metres each side.
   var ZOOM_MIN = 2.4,
     ZOOM_AIR = 0.25;
 
@@ -197,9 +197,9 @@
     return isFinite(x) ? map.x(x) : 0;
   }
 
-  /* A geom element's outline in its body's frame at the poster's pose `ref`: the points
-   * (metres) its shape is swept around and the radius around them (a line's half stroke,
-   * a circle's radius), read from the drawing itself. */
+  /* A geom element's outline in its body's frame at the poster's pose `ref`: the
+   * points (metres) its shape is swept around and the radius around them (a line's half
+   * stroke, a circle's radius), read from the drawing itself. */
   function geomOutline(g, svg, map, ref) {
     var el = g.el,
       pts = [],
@@ -273,8 +273,8 @@
       rec.episode_steps
     );
     // The poster shows the whole walk at once; the moving robot gets a close-up that
-    // frames the body: each geom's drawn outline, in its body's frame, is what is kept in
-    // view, so the camera knows no body names.
+    // frames the body: each geom's drawn outline, in its body's frame, is what is kept
+    // in view, so the camera knows no body names.
     this.posterViewBox = svg.getAttribute("viewBox");
     this.outlines = this.geoms.map(function (g) {
       return geomOutline(g, svg, this.map, this.ref);
@@ -310,8 +310,8 @@
     }
     return { lo: lo, hi: hi, top: top, centre: (lo + hi) / 2 };
   };
-  /* The episode being drawn: its final distance fills the progress bar, and the close-up
-   * is sized to the widest and tallest the body gets in it. */
+  /* The episode being drawn: its final distance fills the progress bar, and the
+   * close-up is sized to the widest and tallest the body gets in it. */
   Viewer.prototype.setRecording = function (rec) {
     this.finalDistance = rec.final_distance;
     this.gait.clear();
@@ -337,7 +337,6 @@
       metres = Math.max(need, Math.min(ZOOM_MIN, px / map.scale));
     var top = Math.min(vb[1], map.y(this.top + ZOOM_AIR / 2)),
       bottom = vb[1] + vb[3];
-    this.windowMetres = metres;
     this.zoomViewBox = [
       map.x(this.refCentre) - (metres * map.scale) / 2,
       top,
@@ -368,7 +367,7 @@
       this.top = Math.max(this.top, e.top);
       this.frameWindow();
     }
-    var cam = e.centre - this.refCentre; // the camera keeps the body's middle in the middle
+    var cam = e.centre - this.refCentre; // the body's middle stays in the middle
     for (var i = 0; i < this.geoms.length; i++) {
       var g = this.geoms[i],
         b = g.body * 3;
@@ -431,7 +430,10 @@
     this.paths = [];
     if (!svg) return;
     this.width = GAIT_WIDTH;
-    svg.setAttribute("viewBox", "0 0 " + GAIT_WIDTH + " " + (feet.length * GAIT_ROW + 4));
+    svg.setAttribute(
+      "viewBox",
+      "0 0 " + GAIT_WIDTH + " " + (feet.length * GAIT_ROW + 4)
+    );
     for (var k = 0; k < feet.length; k++) {
       var label = document.createElementNS(SVGNS, "text");
       label.setAttribute("x", "0");
