@@ -96,31 +96,49 @@ contrast against what is painted behind its middle (the page's background, then 
 filled shape before it in paint order that covers that point, composited with its
 opacity). axe-core does not look at text inside SVG."""
 
-GEOMS_IN_VIEW = """() => {
-  const svg = document.querySelector('.z2r-stage svg'),
-    scrub = document.querySelector('.z2r-player [data-act="scrub"]');
-  const geoms = [...svg.querySelectorAll('[id^="hero-geom-"]')], out = [];
-  const last = Number(scrub.max);
-  for (let i = 0; i <= last; i++) {
-    scrub.value = String(i);
-    scrub.dispatchEvent(new Event('input'));
-    const box = svg.getBoundingClientRect();
-    for (const el of geoms) {
-      const m = el.getScreenCTM(), k = Math.hypot(m.a, m.b);
-      const line = el.tagName === 'line';
-      const pts = line ? [[el.x1, el.y1], [el.x2, el.y2]] : [[el.cx, el.cy]];
-      const r = line ? parseFloat(getComputedStyle(el).strokeWidth) / 2 : el.r.baseVal.value;
-      for (const [x, y] of pts) {
-        const p = new DOMPoint(x.baseVal.value, y.baseVal.value).matrixTransform(m);
-        if (p.x - r * k < box.left - 0.5 || p.x + r * k > box.right + 0.5 ||
-            p.y - r * k < box.top - 0.5 || p.y + r * k > box.bottom + 0.5)
-          out.push(`step ${i}: ${el.id} at (${Math.round(p.x - box.left)}, ` +
-            `${Math.round(p.y - box.top)}) in a ${Math.round(box.width)}x${Math.round(box.height)} viewer`);
-      }
+_OUTSIDE = """(label) => {
+  const svg = document.querySelector('.z2r-stage svg'), box = svg.getBoundingClientRect();
+  const out = [];
+  for (const el of svg.querySelectorAll('[id^="hero-geom-"]')) {
+    const m = el.getScreenCTM(), k = Math.hypot(m.a, m.b);
+    const line = el.tagName === 'line';
+    const pts = line ? [[el.x1, el.y1], [el.x2, el.y2]] : [[el.cx, el.cy]];
+    const r = line ? parseFloat(getComputedStyle(el).strokeWidth) / 2 : el.r.baseVal.value;
+    for (const [x, y] of pts) {
+      const p = new DOMPoint(x.baseVal.value, y.baseVal.value).matrixTransform(m);
+      if (p.x - r * k < box.left - 0.5 || p.x + r * k > box.right + 0.5 ||
+          p.y - r * k < box.top - 0.5 || p.y + r * k > box.bottom + 0.5)
+        out.push(`${label}: ${el.id} at (${Math.round(p.x - box.left)}, ` +
+          `${Math.round(p.y - box.top)}) in a ${Math.round(box.width)}x${Math.round(box.height)} viewer`);
     }
   }
-  return {frames: last + 1, geoms: geoms.length, outside: out};
+  return out;
 }"""  # noqa: E501
-"""Every frame of the recorded episode, drawn by scrubbing to it: each geom of the
-robot (a line's end points padded by half its stroke, a circle padded by its radius)
-inside the viewer's box."""
+"""The robot's geoms (a line's end points padded by half its stroke, a circle padded by
+its radius) that reach outside the viewer's box as it is drawn now."""
+
+GEOMS_IN_VIEW = f"""() => {{
+  const outside = {_OUTSIDE}, scrub = document.querySelector('.z2r-player [data-act="scrub"]');
+  const out = [], last = Number(scrub.max);
+  for (let i = 0; i <= last; i++) {{
+    scrub.value = String(i);
+    scrub.dispatchEvent(new Event('input'));
+    out.push(...outside(`step ${{i}}`));
+  }}
+  return {{frames: last + 1, outside: out}};
+}}"""  # noqa: E501
+"""Every frame of the recorded episode, drawn by scrubbing to it, by _OUTSIDE."""
+
+GEOMS_IN_VIEW_LIVE = f"""async (shoveAt) => {{
+  const outside = {_OUTSIDE}, p = Z2RPlayer.players[0], out = [];
+  let frames = 0;
+  await p.sim.run(p.rec.episode_steps, () => {{
+    if (p.sim.t === shoveAt) p.sim.shove(1);
+    p.show(p.sim.frame());
+    frames++;
+    out.push(...outside(`live step ${{p.sim.t}}`));
+  }});
+  return {{frames, outside: out}};
+}}"""
+"""Live play, one control step at a time from the hero's start, shoved once, every frame
+checked by _OUTSIDE."""

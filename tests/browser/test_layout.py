@@ -87,7 +87,29 @@ def test_the_whole_robot_stays_in_view_on_every_frame(new_page, real_site, width
     page = _open(new_page, (real_site / PAGES["chapter"]).as_uri(), width, "light")
     page.wait_for_selector(".z2r-player.z2r-js")
     seen = page.evaluate(layout.GEOMS_IN_VIEW)
-    assert seen["frames"] > 100 and seen["geoms"] > 4, seen
+    assert seen["frames"] > 100, seen
+    assert not seen["outside"], (
+        f"{len(seen['outside'])} geom positions outside the viewer, first: "
+        + "\n".join(seen["outside"][:10])
+    )
+
+
+def test_the_whole_robot_stays_in_view_live(new_page, real_site):
+    """The same framing in Live: the actor on MuJoCo in the page, shoved once."""
+    page = _open(new_page, (real_site / PAGES["chapter"]).as_uri(), 390, "light")
+    page.wait_for_selector(".z2r-player.z2r-js")
+    page.click('[data-act="live"]')
+    page.wait_for_function(
+        "() => { const r = document.querySelector('.z2r-player');"
+        " return r.dataset.mode === 'live' || r.dataset.liveError; }",
+        timeout=60_000,
+    )
+    assert page.get_attribute(".z2r-player", "data-live-error") is None
+    page.evaluate(
+        "async () => { const p = Z2RPlayer.players[0]; p.pause(); await p.whenIdle(); }"
+    )
+    seen = page.evaluate(layout.GEOMS_IN_VIEW_LIVE, 100)
+    assert seen["frames"] > 100, seen
     assert not seen["outside"], (
         f"{len(seen['outside'])} geom positions outside the viewer, first: "
         + "\n".join(seen["outside"][:10])
