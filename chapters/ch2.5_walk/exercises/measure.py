@@ -29,6 +29,7 @@ REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
 
 from common.atomic import atomic_write_text  # noqa: E402
+from common.formats.exercise import FORMAT  # noqa: E402
 from common.run_output import cpu_ticks, steal_share  # noqa: E402
 from common.stats import aggregate  # noqa: E402
 from tools.sweep import (  # noqa: E402
@@ -49,7 +50,6 @@ AUTHOR_RUNS = HERE / "runs"
 RESULTS = HERE / "results"
 WALKS_AT = 0.5
 """Metres: a seed walks when its final policy's mean distance is beyond this."""
-FORMAT = "zero2robot-exercise/1"
 SMOKE_FLAGS = (
     "--total_steps",
     "400",
