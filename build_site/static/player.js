@@ -906,7 +906,7 @@
     this.policyKey = key;
     this.rec = this.recordings.final;
     this.source = new RecordedSource(this.rec);
-    this.viewer.setRecording(this.rec, true);
+    this.viewer.setRecording(this.rec);
     this.$("scrub").max = String(this.source.length - 1);
     this.showPolicy();
     this.say("");
