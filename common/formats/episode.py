@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from . import kinds as k
+
 SUMMARY_KEYS = ("seed", "length", "terminated")
 """Every env's summary has these; each of its other fields is a finite number."""
 STAT_KEYS = ("mean", "sd", "median", "iqm", "iqm_low", "iqm_high", "min", "max")
@@ -17,6 +19,26 @@ MEASURES = ("forward_distance", "episode_return")
 """The quadruped's Outcome measures (common/envs/__init__.py), the default below until
 every caller names its env's."""
 AGGREGATE_KEYS = ("episodes", "stays_up", "stays_up_frac", "length_mean", "per_start")
+
+
+SUMMARY_KINDS = {
+    "seed": k.ID,
+    "forward_distance": k.METRES,
+    "mean_forward_velocity": k.METRES_PER_SECOND,
+    "episode_return": k.RETURN,
+    "length": k.LENGTH,
+}
+"""The kind of each number of an episode summary (`terminated` is a yes/no)."""
+AGGREGATE_KINDS = {
+    "episodes": k.COUNT,
+    "stays_up": k.COUNT,
+    "stays_up_frac": k.SHARE,
+    "length_mean": k.LENGTH,
+    "forward_distance": k.statistics(k.METRES),
+    "episode_return": k.statistics(k.RETURN),
+    "per_start": [SUMMARY_KINDS],
+}
+"""The kind of each number of an Aggregate (common/formats/kinds.py)."""
 
 
 def is_number(v) -> bool:
