@@ -23,11 +23,11 @@ from pathlib import Path
 
 import mujoco
 
+from common.diagnostics import Diagnostics
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 from common.formats import run_record as R
 
-from .errors import Diagnostics
 from .sources import escapes, read_text
 
 RUN, ROLLOUT, ACTOR = R.FILE, rollout_format.FILE, actor_onnx.FILE

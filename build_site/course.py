@@ -18,10 +18,11 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import get_args, get_origin, get_type_hints
 
+from common.diagnostics import Diagnostics
+
 from .artifacts import Artifacts, check_fresh, load_artifacts
 from .claims import ClaimInvalid, evaluate_claim
 from .derived import DERIVED, chapter_namespace
-from .errors import Diagnostics
 from .robustness import Robustness, load_robustness
 from .robustness import check_fresh as check_robustness_fresh
 from .sources import (

@@ -27,13 +27,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from common.diagnostics import Diagnostics
 from common.formats import env_spec, exercise, robustness, run_record
 from common.formats import kinds as k
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
 from common.stats import aggregate
 
-from .errors import Diagnostics
 from .sources import escapes, line_of
 
 WALKS_AT = 0.5

@@ -14,9 +14,10 @@ from dataclasses import dataclass
 from jinja2 import Environment
 from markupsafe import Markup
 
+from common.diagnostics import Diagnostics
+
 from .course import Chapter, Course
 from .derived import KINDS
-from .errors import Diagnostics
 from .figures import FigureCache, poster
 from .sources import line_of
 from .svg import suffix_ids

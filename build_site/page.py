@@ -23,12 +23,12 @@ from pygments.formatters import HtmlFormatter
 from pygments.lexers import TextLexer, get_lexer_by_name, get_lexer_for_filename
 from pygments.util import ClassNotFound
 
+from common.diagnostics import Diagnostics
 from common.formats import kinds
 
 from . import player, robustness
 from .course import Chapter, Course
 from .derived import KINDS
-from .errors import Diagnostics
 from .figures import FIGURES, FigureCache, poster
 from .markdown import Directive, Scan, check_headings, make_markdown, scan, value_html
 from .regions import Region, check_lock, parse_regions, read_lock

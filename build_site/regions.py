@@ -28,7 +28,8 @@ from pathlib import Path
 
 import yaml
 
-from .errors import Diagnostics
+from common.diagnostics import Diagnostics
+
 from .sources import LineDict, read_yaml
 
 _MARKER_HINT = re.compile(r"^\s*#\s*ANCHOR(_END)?\b")

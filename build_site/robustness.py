@@ -23,11 +23,11 @@ from dataclasses import dataclass
 from html import escape
 from pathlib import Path
 
+from common.diagnostics import Diagnostics
 from common.formats import kinds
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.robustness import FILE, FORMAT, POLICIES
 
-from .errors import Diagnostics
 from .svg import n, shell
 from .tables import Table
 from .values import format_kind

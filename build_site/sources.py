@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from .errors import Diagnostics
+from common.diagnostics import Diagnostics
 
 
 class LineDict(dict):

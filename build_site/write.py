@@ -22,11 +22,11 @@ from pathlib import Path
 from jinja2 import Environment, FileSystemLoader, StrictUndefined, TemplateError
 
 from common.atomic import atomic_write_text
+from common.diagnostics import Diagnostics
 
 from . import player, vendor
 from .code_style import code_css
 from .course import Course, load_course
-from .errors import Diagnostics
 from .figures import FigureCache
 from .home import render_index
 from .notebook import colab_url, notebook_json, notebook_name

@@ -10,7 +10,6 @@ import pytest
 
 from build_site.claims import ClaimInvalid, evaluate_claim
 from build_site.derived import KINDS
-from build_site.errors import Diagnostics
 from build_site.markdown import make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
@@ -22,6 +21,7 @@ from build_site.values import (
     kind_at,
     lookup_text,
 )
+from common.diagnostics import Diagnostics
 from common.formats import kinds
 
 CLAIM_NS = {

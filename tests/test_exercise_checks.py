@@ -28,7 +28,7 @@ def finished_reader_runs(root: Path, name: str = "ex1") -> list[Path]:
     run's files (every sha256 its record lists holds), its record's flags set to what
     the sweep file's Run gives each seed (walk.py's own parser)."""
     runs = measure.sweep_runs(name, root)
-    configs = measure.check_flags(runs, measure.load_walk())
+    configs = measure.check_flags(runs)
     folders = []
     for run in runs:
         shutil.copytree(

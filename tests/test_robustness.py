@@ -21,9 +21,9 @@ from test_build_support import (
 )
 
 from build_site import write
-from build_site.errors import Diagnostics
 from build_site.robustness import load_robustness, stays_up
 from build_site.values import format_kind
+from common.diagnostics import Diagnostics
 from common.formats import kinds
 
 GRID = f"{ARTIFACTS}/robustness.json"

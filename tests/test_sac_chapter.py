@@ -14,8 +14,8 @@ import numpy as np
 import onnxruntime as ort
 import pytest
 
-from build_site.errors import Diagnostics
 from build_site.regions import parse_regions
+from common.diagnostics import Diagnostics
 from common.envs import robot_for_dir
 from common.envs.pendulum.baselines import BASELINES
 from common.formats import run_record

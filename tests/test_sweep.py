@@ -198,7 +198,31 @@ def test_the_committed_sweep_files_make_one_sweep_of_the_course(capsys):
         "policies/ch2.5_walk/seeds/seed1",
         "runs/ex1/seed2",
         "runs/ex2/blind_velocity=true/seed0",
+        "policies/ch2.2_sac",
+        "policies/ch2.2_sac/seeds/seed2",
     } <= set(outs)
+
+
+def test_a_sweep_file_names_the_script_its_runs_train_with(tmp_path, capsys):
+    """`script:` picks the chapter's trainer: its runs are that script's commands, and
+    their flags are checked by that script's parser, not walk.py's."""
+    spec = tmp_path / "pendulum.yaml"
+    spec.write_text("script: chapters/ch2.2_sac/sac.py\nseeds: [3]\n")
+    assert sweep.main([str(spec), "--dry-run"]) == 0
+    [command] = [
+        line for line in capsys.readouterr().out.splitlines() if "--out" in line
+    ]
+    assert command.startswith("  python chapters/ch2.2_sac/sac.py --seed 3 ")
+    spec.write_text("script: chapters/ch2.2_sac/sac.py\nset:\n  blind_velocity: true\n")
+    runs = sweep.load_spec(spec).runs()
+    with pytest.raises(sweep.SpecError, match="sac.py rejects its flags"):
+        sweep.check_flags(runs)
+    for script in ("chapters/ch2.2_sac/missing.py", "/etc/passwd", "../x.py"):
+        spec.write_text(f"seeds: [0]\nscript: {script}\n")
+        with pytest.raises(
+            sweep.SpecError, match=r"pendulum.yaml:2: error\[sweep-script\]"
+        ):
+            sweep.load_spec(spec)
 
 
 def test_a_bad_sweep_file_names_its_line(tmp_path):
@@ -317,7 +341,7 @@ def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
     code's."""
     runs = sweep.grid_runs("t", [0, 1], root=str(tmp_path))
     walk = sweep.load_walk()
-    configs, code = sweep.check_flags(runs, walk), walk.file_hashes()
+    configs, code = sweep.check_flags(runs), walk.file_hashes()
     for run, made_with in zip(runs, (code, {**code, sweep.WALK: "0" * 64})):
         run.out_dir.mkdir(parents=True)
         named = {name: "" for name in HASHED_ARTIFACTS}

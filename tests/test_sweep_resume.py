@@ -67,7 +67,7 @@ def _finished_run(run: sweep.Run, config: dict, code: dict) -> None:
 def finished(tmp_path) -> list[sweep.Run]:
     runs = sweep.grid_runs("t", [0, 1, 2], root=str(tmp_path))
     walk = sweep.load_walk()
-    configs, code = sweep.check_flags(runs, walk), walk.file_hashes()
+    configs, code = sweep.check_flags(runs), walk.file_hashes()
     for run in runs:
         _finished_run(run, configs[run.name], code)
     return runs

@@ -8,8 +8,8 @@ import ast
 
 from walk_helpers import REPO, WALK
 
-from build_site.errors import Diagnostics
 from build_site.regions import parse_regions
+from common.diagnostics import Diagnostics
 
 SAC_REGIONS = ("model", "replay", "update")
 

@@ -1,4 +1,5 @@
-"""Run a sweep of walk.py configurations (seeds x flags) as parallel processes.
+"""Run a sweep of training runs (seeds x flags of walk.py, or of any chapter's trainer)
+as parallel processes.
 
     python tools/sweep.py --seeds 0 1 2 --set total_steps=15000    # 3 runs
     python tools/sweep.py --seeds 0 1 2 --grid blind_velocity=false,true   # 2 x 3
@@ -21,6 +22,7 @@ Ctrl-C, 1 when a run failed, 2 for a bad spec.
 The spec, like a W&B sweep's grid or Hydra's multirun, is a grid times seeds:
 
     name: ex2              # runs/ex2/...; default: the file's stem
+    script: chapters/ch2.2_sac/sac.py   # the trainer; default: walk.py
     seeds: [0, 1, 2]       # each becomes --seed S; default [0]
     set:                   # flags every run gets: key: value
       total_steps: 15000
@@ -81,6 +83,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import hashlib
 import importlib.util
 import io
@@ -100,13 +103,14 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 WALK = "chapters/ch2.5_walk/walk.py"
-"""walk.py, relative to the repository root: the path every run's command names."""
+"""The training script a sweep runs unless its file names another (`script:`), relative
+to the repository root."""
 OWN_FLAGS = {"seed", "threads", "out", "resume"}
 """walk.py flags the sweep sets itself; a spec may not set them."""
 TAIL_LINES = 20
 INTERRUPTED = 130
 """walk.py's exit code after SIGINT or SIGTERM, once its checkpoint is written."""
-SPEC_KEYS = ("name", "seeds", "set", "grid", "out")
+SPEC_KEYS = ("name", "script", "seeds", "set", "grid", "out")
 OUT_TEMPLATE = "{root}/{name}/{grid}/seed{seed}"
 """Where each run writes (relative: to the repository); {grid}: blind_velocity=true."""
 
@@ -125,16 +129,26 @@ class SpecError(Exception):
 
 @dataclass(frozen=True)
 class Run:
-    """One walk.py run: `flags` leave out --threads and --out, which the sweep adds."""
+    """One training run: `flags` leave out --threads and --out, which the sweep adds."""
 
     name: str
     flags: tuple[str, ...]
     out: str
+    script: str = WALK
+    """The training script, relative to the repository root."""
 
     def argv(self, threads: int, resume: bool = False) -> list[str]:
-        """walk.py's path and arguments, as typed after `python`."""
+        """The script's path and arguments, as typed after `python`."""
         tail = ["--resume"] if resume else []
-        return [WALK, *self.flags, "--threads", str(threads), "--out", self.out, *tail]
+        return [
+            self.script,
+            *self.flags,
+            "--threads",
+            str(threads),
+            "--out",
+            self.out,
+            *tail,
+        ]
 
     @property
     def out_dir(self) -> Path:
@@ -188,13 +202,20 @@ class Spec:
     grid: dict[str, list[object]] = field(default_factory=dict)
 
     out: str = OUT_TEMPLATE
+    script: str = WALK
 
     def runs(self, root: str = "runs") -> list[Run]:
         name = self.name or ",".join(
             f"{k}={value_text(v)}" for k, v in self.fixed.items()
         )
         return grid_runs(
-            name or "sweep", self.seeds, self.fixed, self.grid, root, self.out
+            name or "sweep",
+            self.seeds,
+            self.fixed,
+            self.grid,
+            root,
+            self.out,
+            self.script,
         )
 
 
@@ -218,6 +239,7 @@ def grid_runs(
     grid: dict | None = None,
     root: str = "runs",
     out: str = OUT_TEMPLATE,
+    script: str = WALK,
 ) -> list[Run]:
     """Every combination of `grid`'s values, times every seed, each with `fixed` flags.
 
@@ -249,13 +271,14 @@ def grid_runs(
                     f"out template {out!r}: {e!r} (it may use {{root}}, {{name}}, "
                     "{grid} and {seed})"
                 ) from None
-            runs.append(Run(rel, tuple(flags), "/".join([first, *filter(None, rest)])))
+            place = "/".join([first, *filter(None, rest)])
+            runs.append(Run(rel, tuple(flags), place, script))
     return runs
 
 
 def load_spec(path: Path) -> Spec:
     """Read a sweep file; a bad one raises `path:line: error[code]: message`."""
-    from build_site.errors import Diagnostic
+    from common.diagnostics import Diagnostic
 
     def fail(line: int, code: str, message: str) -> SpecError:
         return SpecError(Diagnostic(str(path), line, "error", code, message).format())
@@ -329,7 +352,22 @@ def load_spec(path: Path) -> Spec:
             "sweep-out",
             "out is a path template, e.g. policies/ch2.5_walk/seeds/seed{seed}",
         )
-    return Spec(str(data.get("name", path.stem)), seeds, fixed, grid, out)
+    script = data.get("script", WALK)
+    if not (
+        isinstance(script, str)
+        and script.endswith(".py")
+        and not Path(script).is_absolute()
+        and (REPO / script).resolve().is_relative_to(REPO)
+        and (REPO / script).is_file()
+    ):
+        raise fail(
+            lines["script"],
+            "sweep-script",
+            f"script {script!r} is not a training script of the repository: give "
+            "its path from the repository root, e.g. chapters/ch2.2_sac/sac.py",
+        )
+    name = str(data.get("name", path.stem))
+    return Spec(name, seeds, fixed, grid, out, script)
 
 
 def cpu_cores() -> int:
@@ -352,31 +390,46 @@ def plan(
     return jobs, threads or max(1, cores // jobs)
 
 
+@functools.cache
+def load_script(script: str = WALK):
+    """A training script (repository-relative) as a module: its flag parser, and the
+    hashes its run records carry."""
+    name = Path(script).stem
+    spec = importlib.util.spec_from_file_location(name, REPO / script)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses resolve string annotations through it
+    spec.loader.exec_module(module)
+    return module
+
+
 def load_walk():
-    """walk.py as a module: its flag parser, and the hashes its run records carry."""
-    spec = importlib.util.spec_from_file_location("walk", REPO / WALK)
-    walk = importlib.util.module_from_spec(spec)
-    sys.modules["walk"] = walk  # dataclasses resolve string annotations through it
-    spec.loader.exec_module(walk)
-    return walk
+    """walk.py as a module."""
+    return load_script(WALK)
 
 
-def check_flags(runs: list[Run], walk) -> dict[str, dict]:
-    """Parse every run's flags with walk.py's own parser before anything starts, so a
-    typo fails in a second, not after the first run. Returns each run's config."""
+def check_flags(runs: list[Run]) -> dict[str, dict]:
+    """Parse every run's flags with its script's own parser before anything starts, so
+    a typo fails in a second, not after the first run. Returns each run's config."""
     configs = {}
     for run in runs:
         err = io.StringIO()
         try:
             with contextlib.redirect_stderr(err):
-                configs[run.name] = asdict(walk.parse_config(run.argv(1)[1:]))
+                config = load_script(run.script).parse_config(run.argv(1)[1:])
+                configs[run.name] = asdict(config)
         except SystemExit as e:
             last = (err.getvalue().strip().splitlines() or [f"exit {e.code}"])[-1]
             reason = last.partition("error: ")[2] or last
+            script = Path(run.script).name
             raise SpecError(
-                f"run {run.name}: walk.py rejects its flags: {reason}"
+                f"run {run.name}: {script} rejects its flags: {reason}"
             ) from None
     return configs
+
+
+def code_of(runs: list[Run]) -> dict[str, dict[str, str]]:
+    """Each run's script and env files by sha256, as its run record would list them."""
+    return {run.name: load_script(run.script).file_hashes() for run in runs}
 
 
 def finished_record(run: Run) -> tuple[dict | None, str | None]:
@@ -807,14 +860,13 @@ def prepare(
 ) -> Prepared:
     """Check every run's flags, sort out what --resume reuses, and size the plan."""
     check_distinct(runs)
-    walk = load_walk()
-    configs, code = check_flags(runs, walk), walk.file_hashes()
+    configs, code = check_flags(runs), code_of(runs)
     todo, reused, stale, unfinished = [], {}, {}, {}
     for run in runs:
         record, why = finished_record(run) if resume else (None, None)
         if record is not None:
             same_flags(run, record, configs[run.name])
-            changed = changed_code(record, code)
+            changed = changed_code(record, code[run.name])
             if not changed:
                 reused[run.name] = Result(run, (), 0, 0.0, reused=True)
                 continue

@@ -37,7 +37,6 @@ from tools.sweep import (  # noqa: E402
     check_flags,
     finished_record,
     load_spec,
-    load_walk,
     run_sweep,
     same_flags,
 )
@@ -92,7 +91,7 @@ def finished_runs(name: str, root: Path = READER_RUNS) -> list[dict]:
     them: nothing is trained. Raises NoRuns naming every run that is missing,
     unfinished or made with other flags than the sweep file's."""
     runs = sweep_runs(name, root)
-    configs = check_flags(runs, load_walk())
+    configs = check_flags(runs)
     records, problems = [], []
     for run in runs:
         record, why = finished_record(run)

@@ -1,6 +1,7 @@
-"""Diagnostics: every problem in a course, collected in one run, printed as
-`path:line: error[code]: msg`.
+"""Diagnostics: every problem in a course (or a sweep file), collected in one run,
+printed as `path:line: error[code]: msg`.
 
+Shared by the site builder and tools/sweep.py, so a sweep needs nothing of the builder.
 The builder never stops at the first problem: each stage reports into one `Diagnostics`
 and carries on with what it could read, so an author fixes everything in one round.
 Paths are relative to the course root, lines are 1-based; a message may run over several
@@ -70,8 +71,3 @@ class Diagnostics:
         """All diagnostics, in the order found, one per line (continuations
         indented)."""
         return "\n".join(d.format(strict) for d in self.items)
-
-
-def line_at(text: str, offset: int) -> int:
-    """1-based line number of character `offset` in `text`."""
-    return text.count("\n", 0, offset) + 1
