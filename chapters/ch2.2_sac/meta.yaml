@@ -1,0 +1,29 @@
+# Which run records the chapter reads, and what its prose claims about them. No number is
+# copied here: the builder derives every value from the artifacts, and each claim is
+# re-checked on every build.
+artifacts: policies/ch2.2_sac
+seed_runs: [run.json, seeds/seed1/run.json, seeds/seed2/run.json]
+claims:
+- id: hero-is-the-first-start
+  text: the hero episode is the first held-out start, a rule fixed before training
+  expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
+- id: nothing-terminates
+  text: the pendulum cannot fall, so every episode runs to its time limit
+  expr: >-
+    run.final.stays_up == run.final.episodes
+    and all(b.stays_up == b.episodes for b in [run.baselines.zero, run.baselines.random, run.baselines.swing_up])
+- id: doing-nothing-never-balances
+  text: neither zero nor random torque ever gets the pole up
+  expr: run.baselines.zero.upright_time.max < 1 and run.baselines.random.upright_time.max < 1
+- id: the-hand-controller-balances
+  text: the hand-written swing-up balances from every held-out start
+  expr: run.baselines.swing_up.upright_time.min > 5
+- id: learned-balances-like-the-hand-controller
+  text: the learned policy balances about as long as the hand-written swing-up, on average
+  expr: abs(run.final.upright_time.mean - run.baselines.swing_up.upright_time.mean) < 0.5
+- id: balances-within-budget
+  text: the reference run's mean held-out time upright passes five seconds well within its budget
+  expr: reference_run.gait_emergence_step <= reference_run.total_steps / 2
+- id: every-seed-balances
+  text: every seed's final policy balances, on average over its held-out starts
+  expr: len(seeds) == 3 and all(s.final.upright_time.mean > 5 for s in seeds)
