@@ -27,3 +27,9 @@ claims:
 - id: every-seed-balances
   text: every seed's final policy balances, on average over its held-out starts
   expr: len(seeds) == 3 and all(s.final.upright_time.mean > 5 for s in seeds)
+- id: ex1-both-arms-balance-on-every-seed
+  text: in the exercise, both the tuned and the fixed temperature balance on every seed
+  expr: exercise_runs.ex1.seeds_balancing.tuned == 3 and exercise_runs.ex1.seeds_balancing.fixed == 3
+- id: ex1-tuned-a-little-ahead
+  text: pooled over every start of every seed, the tuned temperature balances a little longer than the fixed one
+  expr: 0 < exercise_runs.ex1.upright_gap.mean < 1

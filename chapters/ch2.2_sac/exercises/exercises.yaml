@@ -19,10 +19,11 @@
     {{ exercise_runs.ex1.upright_gap.mean }}, with a 95% bootstrap interval from
     {{ exercise_runs.ex1.upright_gap.low }} to {{ exercise_runs.ex1.upright_gap.high }}
     over those episodes; the interval treats every start as independent, and the three
-    seeds are the real sample size. Both arms balance on every seed. A fixed alpha keeps
-    paying for randomness the task stops needing once the pole is up, and the tuned one
-    lets that price fall: on a task this small the difference is seconds' fractions, but
-    it is the same knob you would otherwise have to tune for every new robot.
+    seeds are the real sample size. Both arms balance on every seed. A fixed alpha goes
+    on paying for randomness the task stops needing once the pole is up; a tuned one is
+    free to lower that price. On a task this small the difference is a fraction of a
+    second, but the tuned temperature is one knob fewer to set by hand for every new
+    robot.
   command: python tools/sweep.py sweeps/ch2.2_ex1.yaml
   minutes: exercise_runs.ex1.minutes
   check: pytest chapters/ch2.2_sac/exercises/checks.py -k ex1
