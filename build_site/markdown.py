@@ -119,7 +119,20 @@ def make_markdown(highlight) -> MarkdownIt:
         lambda self, tokens, idx, options, env: tokens[idx].meta.get("html", ""),
     )
     md.add_render_rule("heading_close", _heading_close)
+    md.add_render_rule("code_inline", _code_inline)
     return md
+
+
+SHORT_CODE = 32
+"""Characters: inline code up to this long never breaks across lines (a flag such as
+`--resume` would otherwise split at its hyphens); longer code, a path, may break rather
+than widen a phone's page."""
+
+
+def _code_inline(self, tokens, idx, options, env) -> str:
+    text = tokens[idx].content
+    whole = ' class="whole"' if len(text) <= SHORT_CODE else ""
+    return f"<code{whole}>{escape(text)}</code>"
 
 
 def permalink_html(anchor: str) -> str:

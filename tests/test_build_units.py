@@ -10,7 +10,7 @@ import pytest
 
 from build_site.claims import ClaimInvalid, evaluate_claim
 from build_site.derived import KINDS
-from build_site.markdown import make_markdown, scan
+from build_site.markdown import SHORT_CODE, make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
 from build_site.values import (
@@ -383,3 +383,15 @@ def test_the_notebook_resolves_the_values_the_page_resolves():
     assert (
         markdown_with_values("{{ not.there }}", NS) == "{{ not.there }}"
     )  # the page build reports it
+
+
+def test_short_inline_code_stays_whole_and_a_long_path_may_break():
+    """`--resume` split at its hyphens across two lines reads as two things; a path too
+    long for a phone's line must still be allowed to break."""
+    md = make_markdown(lambda code, lang: code)
+    long_path = "chapters/ch2.5_walk/exercises/results/ex2.json"
+    assert len(long_path) > SHORT_CODE
+    html = md.render(f"rerun with `--resume`, or read `{long_path}` and `a<b`")
+    assert '<code class="whole">--resume</code>' in html
+    assert f"<code>{long_path}</code>" in html
+    assert '<code class="whole">a&lt;b</code>' in html
