@@ -5,7 +5,9 @@ syntax tree and allows only what a claim needs — names and `.field` / `[index]
 into the chapter's namespace, numbers and strings, comparisons (chained too),
 `and`/`or`/`not`, `+ - * /`, unary minus, the functions abs/min/max/all/any/len, and
 generator expressions over lists (`all(s.forward_distance > 0.5 for s in seeds)`).
-Anything else is refused.
+Anything else is refused. What it allows means what it means in Python
+(tests/test_claims.py checks each piece against `eval`), with one addition: a generator
+handed to a function is a list first, so `len(s for s in seeds if s.walks)` counts.
 
 While it evaluates, it records every number it read with the path it came from, so a
 false claim can say which numbers made it false.
@@ -95,8 +97,14 @@ class _Evaluator:
                 left = right
             return True
         if isinstance(node, ast.BoolOp):
-            values = (self.eval(v, scope) for v in node.values)
-            return all(values) if isinstance(node.op, ast.And) else any(values)
+            # as Python: the first operand that decides (a falsy one for `and`, a
+            # truthy one for `or`) or else the last, and nothing evaluated after it
+            stop_on = not isinstance(node.op, ast.And)
+            for operand in node.values:
+                value = self.eval(operand, scope)
+                if bool(value) is stop_on:
+                    return value
+            return value
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.Not, ast.USub)):
             operand = self.eval(node.operand, scope)
             return (
@@ -112,7 +120,8 @@ class _Evaluator:
         if isinstance(node, ast.Call):
             return self.call(node, scope)
         if isinstance(node, (ast.List, ast.Tuple)):
-            return [self.eval(e, scope) for e in node.elts]
+            items = [self.eval(e, scope) for e in node.elts]
+            return items if isinstance(node, ast.List) else tuple(items)
         raise ClaimInvalid(
             f"{type(node).__name__} ({ast.unparse(node)!r}) is not allowed in a claim"
         )
@@ -173,7 +182,7 @@ class _Evaluator:
             items, path = self.access(gen.iter, scope)
         else:
             items, path = self.eval(gen.iter, scope), ast.unparse(gen.iter)
-        if not isinstance(items, list):
+        if not isinstance(items, (list, tuple)):
             raise ClaimInvalid(f"{path} is not a list to iterate over")
         out = []
         for i, item in enumerate(items):

@@ -152,17 +152,17 @@ def resolve(namespace: dict, parts: list[str | int]):
     off."""
     value, walked = namespace, ""
     for part in parts:
+        where = walked or "the namespace"
         if isinstance(part, int):
             if not isinstance(value, list):
-                raise ValueUnknown(f"{walked} is not a list, so [{part}] names nothing")
+                raise ValueUnknown(f"{where} is not a list, so [{part}] names nothing")
             if part >= len(value):
                 raise ValueUnknown(
-                    f"{walked} has {len(value)} items, so [{part}] names nothing"
+                    f"{where} has {len(value)} items, so [{part}] names nothing"
                 )
             value, walked = value[part], f"{walked}[{part}]"
             continue
         if not isinstance(value, dict) or part not in value:
-            where = walked or "the namespace"
             keys = sorted(str(k) for k in value) if isinstance(value, dict) else []
             close = difflib.get_close_matches(part, keys, n=1)
             hint = (
