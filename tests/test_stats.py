@@ -73,6 +73,21 @@ def test_one_start_and_equal_starts_have_a_point_interval():
     assert same["iqm_low"] == same["iqm_high"] == 2.0
 
 
+def test_a_fall_on_the_last_step_does_not_stay_up():
+    """Staying up is lasting the whole episode and not falling: a fall on the last step
+    ends the episode at full length, terminated."""
+    a = aggregate([_episode(0, 1.0), _episode(1, 1.0, 500, True)])
+    assert (a["stays_up"], a["stays_up_frac"]) == (1, 0.5)
+
+
+def test_two_starts_have_a_sample_sd_and_an_interval():
+    # 1 and 3: sd = sqrt((1 + 1) / (2 - 1)); the IQM of two keeps both (25% of 2 rounds
+    # to none cut), 2.0; the resamples' IQMs are 1, 2 or 3, so the interval spans 2
+    d = describe([1.0, 3.0])
+    assert d["sd"] == 2**0.5 and d["iqm"] == 2.0
+    assert 1.0 <= d["iqm_low"] < 2.0 < d["iqm_high"] <= 3.0
+
+
 def test_no_starts_is_refused():
     with pytest.raises(ValueError, match="at least one episode"):
         aggregate([])

@@ -19,14 +19,18 @@ wrong body, axis or sign, moves the torso by millimetres within these steps.
 
 from __future__ import annotations
 
+import re
+
+import mujoco
 import numpy as np
 import pytest
 
 from common.envs.quadruped import QuadrupedEnv
+from common.envs.quadruped.spec import env_spec
 
 from . import fixtures
 from .conftest import CHAPTER
-from .test_player import go_live, open_player
+from .test_player import go_live, open_player, python_obs
 
 pytestmark = pytest.mark.browser
 
@@ -174,4 +178,190 @@ def test_live_under_the_slider_and_the_shove_steps_pythons_body(
     err = np.abs(np.array(xs) - np.array(want["x"])).max()
     assert len(xs) == len(want["x"]) and err < 1e-4, (
         f"closed loop torso x parts from Python's by {err:.1e} m"
+    )
+
+
+# -- the other controls a reader reaches: Seed and Reset, Shove without a spec rule,
+#    loading progress, a browser without Uint8Array.fromBase64 ------------------------
+
+
+def mulberry32(seed: int):
+    """player-sim.js's documented reset RNG for seeds other than the recorded one,
+    written again from its definition (32-bit unsigned arithmetic)."""
+    state = seed & 0xFFFFFFFF
+    imul = lambda a, b: (a * b) & 0xFFFFFFFF
+
+    def draw() -> float:
+        nonlocal state
+        state = (state + 0x6D2B79F5) & 0xFFFFFFFF
+        t = imul(state ^ (state >> 15), 1 | state)
+        t = ((t + imul(t ^ (t >> 7), 61 | t)) & 0xFFFFFFFF) ^ t
+        return ((t ^ (t >> 14)) & 0xFFFFFFFF) / 4294967296
+
+    return draw
+
+
+def python_reset_with(jitter_draw) -> QuadrupedEnv:
+    """Python's reset (QuadrupedEnv.reset's steps) with the joint jitter drawn from
+    `jitter_draw` instead of numpy: the state the page must start a non-recorded seed
+    from."""
+    spec = env_spec()
+    env = QuadrupedEnv()
+    m, d = env.model, env.data
+    mujoco.mj_resetData(m, d)
+    d.qpos[2] = spec["reset"]["height"]
+    for name, pose in zip(spec["joint_names"], spec["default_pose"]):
+        jitter = (2 * jitter_draw() - 1) * spec["reset"]["joint_jitter"]
+        d.qpos[m.jnt_qposadr[m.joint(name).id]] = pose + jitter
+    for name, pose in zip(spec["actuator_names"], spec["default_pose"]):
+        d.ctrl[m.actuator(name).id] = pose
+    mujoco.mj_forward(m, d)
+    return env
+
+
+WATCH_RESETS = """() => { const s = Z2RPlayer.players[0].sim, reset = s.reset,
+    step = s.applyAndStep;
+    window.resets = []; window.forces = [];
+    s.reset = function (seed) { reset.call(this, seed); window.resets.push({seed,
+        qpos: Array.from(this.data.qpos), qvel: Array.from(this.data.qvel),
+        ctrl: Array.from(this.data.ctrl), obs: Array.from(this.obs)}); };
+    s.applyAndStep = function (a) { const r = step.call(this, a);
+        window.forces.push(this.data.xfrc_applied[6 * this.torsoId]); return r; }; }"""
+"""Records the state each reset leaves and the torso's shove force at each step, around
+the page's own reset and step (both still run)."""
+
+
+def press_reset(page, seed: int) -> dict:
+    page.fill('[data-act="seed"]', str(seed))
+    page.click('[data-act="reset"]')  # Reset also plays: pause before reading
+    page.evaluate(
+        "async () => { const p = Z2RPlayer.players[0]; p.pause(); await p.whenIdle(); }"
+    )
+    return page.evaluate("() => window.resets[window.resets.length - 1]")
+
+
+def test_seed_and_reset_start_pythons_reset_with_the_documented_jitter(
+    new_page, server, artifacts
+):
+    """A seed the page has no recording for: Python's reset (crouch at the reset
+    height, each joint jittered, servo targets at the crouch, mj_forward) with the
+    jitter from mulberry32, to the bit; the same seed twice gives the same start, the
+    recorded seed the recording's; and Reset drops a shove still under way."""
+    rollout = artifacts[CHAPTER]["rollout"]
+    page, _ = new_page()
+    open_player(page, f"{server}/{CHAPTER}/index.html")
+    go_live(page)
+    page.evaluate(WATCH_RESETS)
+    for seed in (7, 123456):
+        got = press_reset(page, seed)
+        want = python_reset_with(mulberry32(seed))
+        assert got["seed"] == seed
+        assert got["qpos"] == want.data.qpos.tolist(), seed
+        assert got["qvel"] == want.data.qvel.tolist() and not any(got["qvel"])
+        assert got["ctrl"] == want.data.ctrl.tolist()
+        assert got["obs"] == want.observe().tolist()
+        assert press_reset(page, seed)["qpos"] == got["qpos"]
+    hero = press_reset(page, rollout["seed"])
+    assert hero["qpos"] == rollout["qpos"][0] and hero["qvel"] == rollout["qvel"][0]
+
+    page.click('[data-act="shove"]')
+    page.evaluate("() => { window.forces = []; }")
+    press_reset(page, 7)
+    page.evaluate("async () => { const p = Z2RPlayer.players[0]; await p.sim.run(3); }")
+    forces = page.evaluate("() => window.forces")
+    assert forces and not any(forces), f"a shove outlived Reset: {forces}"
+
+
+def test_shove_on_an_env_without_one_says_so(new_page, server):
+    """A chapter whose env spec has no shove (the live player takes its shove from the
+    spec only): the button leaves one line saying so, and no force is applied."""
+    page, _ = new_page()
+    open_player(page, f"{server}/{CHAPTER}/index.html")
+    go_live(page)
+    page.evaluate(
+        """async () => { const p = Z2RPlayer.players[0], rt = await p.runtimes,
+        env = {spec: Object.assign({}, rt.env.spec, {shove: undefined}),
+               mjcf: rt.env.mjcf};
+        const policy = p.sim.policy;
+        p.sim = new rt.live.LiveSim(Object.assign({}, rt, {env}), p.rec.bodies);
+        p.sim.usePolicy(policy); }"""
+    )
+    page.click('[data-act="shove"]')
+    assert page.inner_text(".z2r-status") == (
+        'Shove is unavailable: the env spec has no shove (env_spec()["shove"] in '
+        "common/envs/quadruped/spec.py)."
+    )
+    force = page.evaluate(
+        "async () => { const s = Z2RPlayer.players[0].sim; await s.run(2); "
+        "return Array.from(s.data.xfrc_applied); }"
+    )
+    assert not any(force)
+
+
+LOADING = re.compile(r"^Loading the physics and the policy: (\d+\.\d) / (\d+\.\d) MB$")
+WATCH_LOADING = """window.statusLines = []; window.bar = [];
+document.addEventListener("DOMContentLoaded", () => {
+    const el = document.querySelector(".z2r-status"),
+        bar = document.querySelector(".z2r-loading");
+    new MutationObserver(() => window.statusLines.push(el.textContent))
+        .observe(el, {childList: true, characterData: true, subtree: true});
+    new MutationObserver(() => window.bar.push([bar.value, bar.max]))
+        .observe(bar, {attributes: true, attributeFilter: ["value", "max"]}); });"""
+"""An init script: every text the status line shows and every (value, max) of the
+progress bar, in order."""
+
+
+def test_the_loading_line_counts_every_file_to_the_whole(new_page, url_of):
+    """While Live loads, the bar and the line count bytes towards the total of the
+    files this protocol loads (the manifest's sizes), never backwards, and reach it."""
+    page, _ = new_page()
+    page.add_init_script(WATCH_LOADING)
+    url = url_of(CHAPTER)
+    open_player(page, url)
+    manifest = page.evaluate(
+        "() => JSON.parse(document.querySelector('script.z2r-manifest').textContent)"
+    )
+    go_live(page)
+    files = (
+        ["env_data", "mujoco", "mujoco_wasm_file", "ort", "ort_file"]
+        if url.startswith("file:")
+        else ["env_data", "mujoco", "mujoco_wasm", "ort", "ort_loader", "ort_wasm"]
+    )
+    total = sum(manifest[f]["bytes"] for f in files)
+    bar = page.evaluate("() => window.bar")
+    assert bar and all(m == total for _, m in bar), (total, bar)
+    done = [v for v, _ in bar]
+    assert done == sorted(done) and done[-1] == total, (total, bar)
+    lines = [LOADING.match(t) for t in page.evaluate("() => window.statusLines")]
+    counts = [tuple(map(float, m.groups())) for m in lines if m]
+    assert counts[0] == (0.0, round(total / 1e6, 1))
+    assert counts[-1] == (round(total / 1e6, 1),) * 2
+
+
+def test_live_without_uint8array_frombase64(new_page, site, artifacts):
+    """Browsers without Uint8Array.fromBase64 decode the base64 payloads (from file://
+    all three: MuJoCo's wasm, onnxruntime's, the ONNX) with the atob fallback: Live
+    starts and the actor acts as Python's onnxruntime does."""
+    a = artifacts[CHAPTER]
+    rollout = a["rollout"]
+    page, _ = new_page()
+    page.add_init_script("delete Uint8Array.fromBase64;")
+    open_player(page, (site / CHAPTER / "index.html").as_uri())
+    assert page.evaluate("() => typeof Uint8Array.fromBase64") == "undefined"
+    go_live(page)
+    env = QuadrupedEnv()
+    obs = np.array(
+        [python_obs(env, q, v) for q, v in zip(rollout["qpos"][:20], rollout["qvel"])],
+        dtype=np.float32,
+    )
+    policy = fixtures.onnx_policy(a["dir"] / "walk_actor.onnx")
+    got = page.evaluate(
+        """async (rows) => { const s = Z2RPlayer.players[0].sim, out = [];
+        for (const r of rows) out.push(Array.from(await s.act(Float64Array.from(r))));
+        return out; }""",
+        obs.tolist(),
+    )
+    assert got == [policy(o, 0).tolist() for o in obs]
+    assert page.evaluate("() => Z2RPlayer.players[0].sim.mj.mj_versionString()") == (
+        mujoco.__version__
     )
