@@ -211,6 +211,10 @@ def test_operator_precedence_and_unary_minus_as_python():
         "all(s.walks for s in seeds if s.x > 0)",
         "all(x > 0 for x in run.pair)",
         "any(x > 0 for x in (run.a, run.b))",
+        "(1, 2) == [1, 2]",
+        "(1, 2) == (1, 2)",
+        "max((1, 2), (1, 3))",
+        "[1, 2] < [1, 3]",
         "len(seeds)",
         "len(empty)",
         "len(run.name)",
@@ -264,6 +268,8 @@ def test_subscripts_and_attributes_read_the_namespace(expr, value):
         ("run.a[0]", "run.a is not a list"),
         ("nothing", "the namespace has no 'nothing'"),
         ("all(s.y for s in seeds)", r"seeds\[0\] has no 'y'"),
+        ("seeds[0]['z']", r"seeds\[0\] has no 'z'"),
+        ("run['nested']['nope']", "run.nested has no 'nope'"),
     ],
 )
 def test_a_path_that_names_nothing_says_where_it_broke_off(expr, message):
@@ -424,3 +430,19 @@ def test_a_refused_claim_names_what_it_used():
         evaluate_claim("seeds[-1].x > 0", NS)
     with pytest.raises(ClaimInvalid, match="cannot evaluate: division by zero"):
         evaluate_claim("run.a / run.zero > 1", NS)
+    with pytest.raises(
+        ClaimInvalid, match=r"arithmetic needs numbers: 'run.name \+ 1'"
+    ):
+        evaluate_claim("run.name + 1 > 0", NS)
+    with pytest.raises(ClaimInvalid, match=r"'min\(run.pair\)' is not a name, field"):
+        evaluate_claim("min(run.pair).real > 0", NS)
+    with pytest.raises(ClaimInvalid, match="a generator may have one `for` clause"):
+        evaluate_claim("all(s for s in seeds for t in seeds)", NS)
+    with pytest.raises(ClaimInvalid, match="the `for` target must be one plain name"):
+        evaluate_claim("all(a for a, b in seeds)", NS)
+    with pytest.raises(ClaimInvalid, match="run.a is not a list to iterate over"):
+        evaluate_claim("all(s for s in run.a)", NS)
+    with pytest.raises(ClaimInvalid, match="not an expression: invalid syntax"):
+        evaluate_claim("run.a >", NS)
+    with pytest.raises(ClaimInvalid, match="nested too deeply to evaluate"):
+        evaluate_claim("-" * 5000 + "1", NS)
