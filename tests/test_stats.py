@@ -18,6 +18,7 @@ from common.stats import (
     aggregate,
     describe,
     iqm,
+    rank_of,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -86,6 +87,12 @@ def test_two_starts_have_a_sample_sd_and_an_interval():
     d = describe([1.0, 3.0])
     assert d["sd"] == 2**0.5 and d["iqm"] == 2.0
     assert 1.0 <= d["iqm_low"] < 2.0 < d["iqm_high"] <= 3.0
+
+
+def test_rank_is_largest_first_and_ties_share_the_better_rank():
+    distances = [1.0, 3.0, 2.0, 3.0]
+    assert [rank_of(d, distances) for d in distances] == [4, 1, 3, 1]
+    assert rank_of(0.5, distances) == 5 and rank_of(9.0, distances) == 1
 
 
 def test_no_starts_is_refused():
