@@ -42,10 +42,7 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
         ["tests/test_values.py", "tests/test_build_units.py"],
     ),
     "stats": ("common/stats.py", ["tests/test_stats.py"]),
-    "formats": (
-        "common/formats",
-        ["tests/test_build_artifacts.py", "tests/test_robustness_refusals.py"],
-    ),
+    "formats": ("common/formats", ["tests/test_formats.py"]),
     "env": (
         "common/envs/quadruped",
         [

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import http.server
 import json
+import os
 import shutil
 import threading
 from pathlib import Path
@@ -235,6 +236,36 @@ class ConsoleWatch:
         return [e for e in self.errors if not any(a in e for a in self.allowed)]
 
 
+JS_COVERAGE = os.environ.get("Z2R_JS_COVERAGE")
+"""A file to which each test page appends which of the player's functions ran
+(tools/js_coverage.py lists those no test ran); unset, nothing is measured."""
+
+
+class JsCoverage:
+    """V8's function coverage of one page (Chromium's DevTools protocol): per player
+    script, the source offsets of the functions called at least once."""
+
+    def __init__(self, ctx, page):
+        self.cdp = ctx.new_cdp_session(page)
+        self.cdp.send("Profiler.enable")
+        self.cdp.send(
+            "Profiler.startPreciseCoverage", {"callCount": True, "detailed": False}
+        )
+
+    def append_to(self, path: str) -> None:
+        ran: dict[str, list[int]] = {}
+        for script in self.cdp.send("Profiler.takePreciseCoverage")["result"]:
+            name = script["url"].rsplit("/", 1)[-1].split("?")[0]
+            if name.startswith("player"):
+                ran.setdefault(name, []).extend(
+                    f["ranges"][0]["startOffset"]
+                    for f in script["functions"]
+                    if f["ranges"][0]["count"] > 0
+                )
+        with open(path, "a", encoding="utf-8") as f:
+            f.write(json.dumps(ran) + "\n")
+
+
 @pytest.fixture
 def new_page(browser):
     """`new_page(**context options) -> (page, console)`; any unexpected console error
@@ -245,11 +276,14 @@ def new_page(browser):
         ctx = browser.new_context(**options)
         page = ctx.new_page()
         watch = ConsoleWatch(page)
-        made.append((ctx, watch))
+        coverage = JsCoverage(ctx, page) if JS_COVERAGE else None
+        made.append((ctx, watch, coverage))
         return page, watch
 
     yield make
-    errors = [e for _, w in made for e in w.unexpected()]
-    for ctx, _ in made:
+    errors = [e for _, w, _ in made for e in w.unexpected()]
+    for ctx, _, coverage in made:
+        if coverage:
+            coverage.append_to(JS_COVERAGE)
         ctx.close()
     assert not errors, f"console errors: {json.dumps(errors, indent=1)}"
