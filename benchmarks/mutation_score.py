@@ -47,6 +47,7 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
         "common/envs/quadruped",
         [
             "tests/test_env.py",
+            "tests/test_env_shove_and_snapshot.py",
             "tests/test_spec.py",
             "tests/test_rollout.py",
             "tests/test_baselines.py",
@@ -139,9 +140,9 @@ def measure(name: str, minutes: float, children: int, show: bool) -> dict:
         except subprocess.TimeoutExpired:
             capped = True
         found = outcomes(project, mutmut)
-        if not found:
+        if not capped and not any(v != "not checked" for v in found.values()):
             tail = log.read_text(errors="replace")[-3000:]
-            raise SystemExit(f"{name}: mutmut found no mutants; its log ends:\n{tail}")
+            raise SystemExit(f"{name}: mutmut checked no mutant; its log ends:\n{tail}")
         survivors = sorted(k for k, v in found.items() if v == "survived")
         untested = sorted(k for k, v in found.items() if v == "no tests")
         diffs = {}
