@@ -43,6 +43,10 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     ),
     "stats": ("common/stats.py", ["tests/test_stats.py"]),
     "formats": ("common/formats", ["tests/test_formats.py"]),
+    "env.py": (
+        "common/envs/quadruped/env.py",
+        ["tests/test_env.py", "tests/test_env_shove_and_snapshot.py"],
+    ),
     "env": (
         "common/envs/quadruped",
         [
@@ -168,6 +172,15 @@ def measure(name: str, minutes: float, children: int, show: bool) -> dict:
     }
 
 
+def function_of(mutant: str) -> str:
+    """`common.stats.x_describe__mutmut_3` -> `common.stats.describe` (mutmut's names
+    mark a method's class with ǁ)."""
+    module, _, rest = mutant.rpartition(".")
+    name = rest.split("__mutmut_")[0][2:]  # drop "x_", or "xǁ" before a class
+    name = name.replace("ǁ", ".")
+    return f"{module}.{name}"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("targets", nargs="*", choices=list(TARGETS), default=[])
@@ -186,8 +199,8 @@ def main(argv=None) -> int:
             f"= {score:.0%} of {r['mutants']} mutants{note}; {r['outcomes']}",
             flush=True,
         )
-        for k in r["untested"]:
-            print(f"  no tests reach: {k}")
+        for function, n in sorted(Counter(map(function_of, r["untested"])).items()):
+            print(f"  no selected test reaches {function} ({n} mutants)")
         for k in r["survivors"]:
             print(f"  survived: {k}")
             if k in r["diffs"]:
