@@ -105,3 +105,50 @@ def test_load_rejects_another_format_naming_the_file(tmp_path, content):
         ValueError, match=rf"{re.escape(str(path))}.*{re.escape(FORMAT)}"
     ):
         load_rollout(path)
+
+
+def test_the_policy_sees_the_observation_of_each_recorded_state():
+    """The recorder hands the policy the env's observation (the ONNX hero reads it);
+    the state it saw is the row before its action."""
+    seen = []
+
+    def policy(obs, t):
+        seen.append(np.array(obs))
+        return make_trot()(obs, t)
+
+    r = record_rollout(policy, 0)
+    env = QuadrupedEnv()
+    for t, obs in enumerate(seen):
+        env.data.qpos[:], env.data.qvel[:] = r["qpos"][t], r["qvel"][t]
+        assert np.array_equal(obs, env.observe()), f"step {t}"
+    assert len(seen) == r["steps"]
+
+
+def test_actions_outside_the_box_are_recorded_as_the_env_applied_them():
+    """The env clips each action to [-1, 1]; the rollout records the clipped one, so a
+    replay of it (the browser's) applies what Python did."""
+    rng = np.random.default_rng(0)
+    raw = [3.0 * rng.standard_normal(C.ACT_DIM) for _ in range(C.EPISODE_STEPS)]
+    r = record_rollout(lambda obs, t: raw[t], 1)
+    assert r["action"] == [np.clip(a, -1.0, 1.0).tolist() for a in raw[: r["steps"]]]
+    assert any(abs(x) == 1.0 for row in r["action"] for x in row)
+
+
+def test_the_summary_has_the_artifact_format_keys(trot_rollout):
+    from common.formats.episode import SUMMARY_KEYS, summary_problems
+
+    assert tuple(trot_rollout["summary"])[: len(SUMMARY_KEYS)] == SUMMARY_KEYS
+    assert summary_problems("summary", trot_rollout["summary"]) == []
+
+
+def test_load_says_which_format_it_found_or_that_it_is_not_json(tmp_path):
+    path = tmp_path / "other.json"
+    path.write_text(json.dumps({"format": "zero2robot-run/2"}), encoding="utf-8")
+    with pytest.raises(ValueError) as e:
+        load_rollout(path)
+    assert str(e.value) == (
+        f"{path}: not a {FORMAT} file (format is 'zero2robot-run/2')"
+    )
+    path.write_text("{", encoding="utf-8")
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(path))}: not a readable"):
+        load_rollout(path)
