@@ -365,3 +365,31 @@ def test_live_without_uint8array_frombase64(new_page, site, artifacts):
     assert page.evaluate("() => Z2RPlayer.players[0].sim.mj.mj_versionString()") == (
         mujoco.__version__
     )
+
+
+def test_scrub_and_restart(new_page, server, artifacts):
+    """The recording's scrubber shows the step it is dragged to, paused; Restart plays
+    from step 0; in Live, Restart is Reset (the seed's start, playing)."""
+    rollout = artifacts[CHAPTER]["rollout"]
+    page, _ = new_page(reduced_motion="reduce")
+    player = open_player(page, f"{server}/{CHAPTER}/index.html")
+    page.fill('[data-act="scrub"]', "137")
+    page.dispatch_event('[data-act="scrub"]', "input")
+    assert player.get_attribute("data-step") == "137"
+    assert player.get_attribute("data-state") == "paused"
+    want = rollout["torso_x"][137] - rollout["torso_x"][0]
+    # (recorded poses are baked in millimetres)
+    assert float(player.get_attribute("data-distance")) == pytest.approx(want, abs=5e-4)
+    page.click('[data-act="restart"]')
+    assert player.get_attribute("data-state") == "playing"
+    page.wait_for_function(
+        "() => Number(document.querySelector('.z2r-player').dataset.step) < 137"
+    )
+
+    go_live(page)
+    page.evaluate(WATCH_RESETS)
+    page.evaluate("async () => { await Z2RPlayer.players[0].sim.run(5); }")
+    page.click('[data-act="restart"]')
+    assert player.get_attribute("data-state") == "playing"
+    reset = page.evaluate("() => window.resets[0]")
+    assert reset["seed"] == rollout["seed"] and reset["qpos"] == rollout["qpos"][0]
