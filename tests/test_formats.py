@@ -459,3 +459,154 @@ def test_one_wrong_metadata_entry_of_the_actor_is_one_problem(rollout):
         "metadata step is 6000, but this actor belongs to step 2000: the file comes "
         "from another point of the run"
     ]
+
+
+# -- what the mutation score (benchmarks/mutation_score.py) found untested -------------
+
+
+def test_the_run_records_aggregates_are_checked_against_its_starts(run):
+    bad = changed(run, "final.stays_up", 9)
+    assert run_record.validate(bad) == [
+        "final.stays_up must be an integer from 0 to 4, got 9"
+    ]
+    bad = changed(run, "baselines.trot.episodes", 3)
+    bad["baselines"]["trot"]["per_start"] = bad["baselines"]["trot"]["per_start"][:3]
+    bad["baselines"]["trot"]["stays_up"] = 0
+    bad["baselines"]["trot"]["stays_up_frac"] = 0.0
+    assert run_record.validate(bad) == [
+        "baselines.trot.episodes is 3, but the evaluation has 4 starts"
+    ]
+
+
+def test_the_run_records_edges_are_allowed(run):
+    assert run_record.validate(changed(run, "hero.rank_by_distance", 1)) == []
+    assert run_record.validate(changed(run, "hero.rank_by_distance", 4)) == []
+    assert run_record.validate(changed(run, "evaluation.curve_episodes", 1)) == []
+    one = changed(run, "total_steps", 1)
+    one["snapshots"] = []
+    assert run_record.validate(one) == []
+    assert run_record.validate(with_snapshot_step(run, 0, 1)) == []
+    evaluation = dict(run["evaluation"], final_episodes=1)
+    assert run_record._evaluation_problems(evaluation) == []
+
+
+@pytest.mark.parametrize(
+    "value", [{"a.py": "x" * 64}, {"a.py": "X" * 64}, {"a.py": H, "b.py": H[:-1]}]
+)
+def test_every_file_hash_of_the_run_record_must_be_a_digest(run, value):
+    assert run_record.validate(changed(run, "sha256", value)) == [
+        "sha256 must map repo-relative paths to 64-digit hex digests"
+    ]
+
+
+def test_each_bad_snapshot_is_reported(run):
+    bad = changed(run, "snapshots.0", 5)
+    bad["snapshots"][1]["onnx"] = "x"
+    folder = run_record.snapshot_dir(bad["snapshots"][1]["step"])
+    assert run_record.validate(bad) == [
+        "snapshots[0] must be {step, onnx, rollout, sha256} with an integer step",
+        f"snapshots[1].onnx must be {folder}/walk_actor.onnx, got 'x'",
+    ]
+
+
+def test_each_bad_part_of_an_aggregate_is_reported(run):
+    from common.stats import aggregate
+
+    bad = changed(run["final"], "forward_distance", 1.0)
+    bad["episode_return"]["iqm"] = None
+    assert episode.aggregate_problems("a", bad) == [
+        "a.forward_distance must map mean, sd, median, iqm, iqm_low, iqm_high, min, "
+        "max to numbers",
+        "a.episode_return.iqm must be a finite number, got None",
+    ]
+    two = {k: v for k, v in run["final"].items() if k not in ("stays_up", "per_start")}
+    assert episode.aggregate_problems("a", two) == ["a lacks stays_up, per_start"]
+    short = {k: v for k, v in run["hero"]["summary"].items() if k not in ("seed",)}
+    del short["length"]
+    assert episode.summary_problems("s", short) == ["s lacks seed, length"]
+    one = dict(run["final"]["per_start"][0], length=1)
+    assert episode.summary_problems("s", one) == []
+    assert episode.aggregate_problems("a", aggregate([one]), 1) == []
+
+
+def test_the_rollouts_edges_and_every_bad_field_are_reported(rollout):
+    one = {k: v for k, v in rollout.items()}
+    for field in rollout_format.STATE_FIELDS:
+        one[field] = rollout[field][:2]
+    for field in rollout_format.STEP_FIELDS:
+        one[field] = rollout[field][:1]
+    one["steps"] = 1
+    assert rollout_format.validate(one, MODEL.nq, MODEL.nv) == []
+    bad = dict(rollout, qpos={}, action=rollout["action"][:3])
+    assert rollout_format.validate(bad, MODEL.nq, MODEL.nv) == [
+        "qpos must have 501 rows for 500 steps, has dict",
+        "action must have 500 rows for 500 steps, has 3",
+    ]
+
+
+def actor_edited(edit, **metadata) -> bytes:
+    model = onnx.load_model_from_string(actor_with(**metadata))
+    edit(model.graph)
+    return model.SerializeToString()
+
+
+def test_the_actors_inputs_and_outputs_are_checked(rollout):
+    def batch_of_one(g):
+        g.input[0].type.tensor_type.shape.dim[0].dim_value = 1
+
+    def narrow(g):
+        g.input[0].type.tensor_type.shape.dim[1].dim_value = 22
+
+    def double_out(g):
+        g.output[0].type.tensor_type.elem_type = onnx.TensorProto.DOUBLE
+
+    def renamed_in_double_out(g):
+        g.input[0].name = "x"
+        for node in g.node:
+            node.input[:] = ["x" if i == "obs" else i for i in node.input]
+        double_out(g)
+
+    cases = [
+        (batch_of_one, {}, ["input 'obs' has shape [1, 23], expected [batch, 23]"]),
+        (narrow, {}, ["input 'obs' has shape ['batch', 22], expected [batch, 23]"]),
+        (double_out, {}, ["output 'action' is DOUBLE, expected FLOAT"]),
+        (
+            renamed_in_double_out,
+            {"seed": None, "step": None},
+            [
+                "inputs are ['x'], expected one named 'obs'",
+                "output 'action' is DOUBLE, expected FLOAT",
+                "metadata_props lack seed, step",
+            ],
+        ),
+    ]
+    for edit, metadata, problems in cases:
+        assert actor_onnx.validate(actor_edited(edit, **metadata), rollout) == problems
+
+
+def test_an_actor_that_is_not_onnx_or_not_this_rollouts_is_refused(rollout):
+    [problem] = actor_onnx.validate(b"not a model", rollout)
+    assert problem.startswith("not a loadable ONNX model (") and problem.endswith(
+        "): the file is truncated or corrupt; rerun the training command or restore "
+        "it from git"
+    )
+    other = copy.deepcopy(rollout)
+    other["action"][3][2] += 1e-3
+    recorded = other["action"][3]
+    [problem] = actor_onnx.validate((RUN / actor_onnx.FILE).read_bytes(), other)
+    assert problem.startswith("on the hero rollout's observation 3 it acts [")
+    assert problem.endswith(
+        f"but the rollout recorded {recorded} (max difference 0.001 > 1e-06): the "
+        "actor is not the policy that recorded this rollout"
+    )
+
+
+def test_an_env_without_a_velocity_block_has_no_blind_velocity_rule(rollout):
+    """A second robot's spec may have no torso_velocity: the mask rule is skipped."""
+    spec = copy.deepcopy(rollout["spec"])
+    spec["observation"] = [
+        b for b in spec["observation"] if b["name"] != actor_onnx.VELOCITY_BLOCK
+    ]
+    other = dict(rollout, spec=spec)
+    data = actor_with(env_spec=json.dumps(spec), blind_velocity="true")
+    assert actor_onnx.validate(data, other) == []
