@@ -45,13 +45,18 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     "formats": ("common/formats", ["tests/test_formats.py"]),
     "env.py": (
         "common/envs/quadruped/env.py",
-        ["tests/test_env.py", "tests/test_env_shove_and_snapshot.py"],
+        [
+            "tests/test_env.py",
+            "tests/test_env_shove_and_snapshot.py",
+            "tests/test_env_step_details.py",
+        ],
     ),
     "env": (
         "common/envs/quadruped",
         [
             "tests/test_env.py",
             "tests/test_env_shove_and_snapshot.py",
+            "tests/test_env_step_details.py",
             "tests/test_spec.py",
             "tests/test_rollout.py",
             "tests/test_baselines.py",
