@@ -469,13 +469,13 @@ def test_the_run_records_aggregates_are_checked_against_its_starts(run):
     assert run_record.validate(bad) == [
         "final.stays_up must be an integer from 0 to 4, got 9"
     ]
-    bad = changed(run, "baselines.trot.episodes", 3)
-    bad["baselines"]["trot"]["per_start"] = bad["baselines"]["trot"]["per_start"][:3]
-    bad["baselines"]["trot"]["stays_up"] = 0
-    bad["baselines"]["trot"]["stays_up_frac"] = 0.0
-    assert run_record.validate(bad) == [
-        "baselines.trot.episodes is 3, but the evaluation has 4 starts"
-    ]
+    for where in ("final", "baselines.trot"):
+        bad = changed(run, f"{where}.episodes", 3)
+        short = bad["final"] if where == "final" else bad["baselines"]["trot"]
+        short.update(per_start=short["per_start"][:3], stays_up=0, stays_up_frac=0.0)
+        assert run_record.validate(bad) == [
+            f"{where}.episodes is 3, but the evaluation has 4 starts"
+        ]
 
 
 def test_the_run_records_edges_are_allowed(run):
