@@ -23,11 +23,11 @@ from pathlib import Path
 
 import mujoco
 
+from common.diagnostics import Diagnostics
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 from common.formats import run_record as R
 
-from .errors import Diagnostics
 from .sources import escapes, read_text
 
 RUN, ROLLOUT, ACTOR = R.FILE, rollout_format.FILE, actor_onnx.FILE
@@ -106,7 +106,9 @@ def load_artifacts(
             for snap in run["snapshots"]:
                 _check_snapshot(folder, snap, model, diags)
     curve = (
-        _csv(folder / CURVE, R.CURVE_COLUMNS, diags, "step") if CURVE in found else None
+        _csv(folder / CURVE, R.CURVE_COLUMNS, diags, R.CURVE_KEY)
+        if CURVE in found
+        else None
     )
     evals = (
         _csv(folder / EVALS, R.EVALS_COLUMNS, diags, None) if EVALS in found else None

@@ -18,8 +18,10 @@ from __future__ import annotations
 import math
 from html import escape
 
+from common.formats import kinds
+
 from .svg import attrs, n, shell
-from .values import format_value
+from .values import format_kind
 
 WALK_THRESHOLD = 0.5
 """Metres: the mean forward distance at which the gait counts as walking
@@ -60,7 +62,7 @@ def nice_ticks(lo: float, hi: float, count: int = 5) -> list[float]:
 
 
 def distance(metres: float) -> str:
-    return format_value("forward_distance", metres)
+    return format_kind(kinds.METRES, metres)
 
 
 def point_label(row: dict) -> str:
@@ -294,8 +296,17 @@ def curve_svg(
         )
     parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
     title, desc = _describe(rows, stand, trot, emergence_step)
+    # the plot's mapping, for curves the page draws over this one (player-yours.js)
+    mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
+    mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
     return shell(
-        "training-curve-svg", WIDTH, HEIGHT, title, desc, "\n".join(parts) + "\n"
+        "training-curve-svg",
+        WIDTH,
+        HEIGHT,
+        title,
+        desc,
+        "\n".join(parts) + "\n",
+        data=mapping,
     )
 
 

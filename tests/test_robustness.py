@@ -21,9 +21,10 @@ from test_build_support import (
 )
 
 from build_site import write
-from build_site.errors import Diagnostics
 from build_site.robustness import load_robustness, stays_up
-from build_site.values import format_value
+from build_site.values import format_kind
+from common.diagnostics import Diagnostics
+from common.formats import kinds
 
 GRID = f"{ARTIFACTS}/robustness.json"
 MD = f"{CHAPTER}/chapter.md"
@@ -68,8 +69,8 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         assert int(el.attrs["data-stays-up"]) == stays_up(c)
         shown = [t.text() for t in el.iter("text")]
         assert shown == [
-            f"{stays_up(c)} of {c['episodes']} up",
-            format_value("forward_distance", c["forward_distance_mean"]),
+            f"{stays_up(c)} of {c['episodes']}",
+            format_kind(kinds.METRES, c["forward_distance_mean"]),
         ]
     raw = html[
         html.index('id="robustness-svg"') : html.index(
@@ -77,7 +78,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         )
     ]
     assert (
-        "var(--z2r-accent" in raw
+        "var(--z2r-shade" in raw
         and 'fill-opacity="' in raw
         and "var(--z2r-learned" in raw
     )
@@ -94,7 +95,7 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
     assert len(rows) == len(expected)
     policy, c = expected[-1]
     assert rows[-1][0] == policy and rows[-1][3] == f"{stays_up(c)} of {c['episodes']}"
-    assert rows[-1][4] == format_value("forward_distance", c["forward_distance_mean"])
+    assert rows[-1][4] == format_kind(kinds.METRES, c["forward_distance_mean"])
 
 
 def test_missing_grid_names_the_file_and_the_command_that_makes_it(course):

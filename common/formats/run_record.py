@@ -11,7 +11,16 @@ docs/artifacts.md; `validate` checks the record's own shape, the caller the file
 from __future__ import annotations
 
 from . import actor_onnx, rollout
-from .episode import aggregate_problems, is_int, is_number, summary_problems
+from . import kinds as k
+from .episode import (
+    AGGREGATE_KINDS,
+    MEASURES,
+    SUMMARY_KINDS,
+    aggregate_problems,
+    is_int,
+    is_number,
+    summary_problems,
+)
 
 FORMAT = "zero2robot-run/2"
 FILE = "run.json"
@@ -19,26 +28,41 @@ CURVE_FILE = "training_curve.csv"
 EVALS_FILE = "training_evals.csv"
 LOG_FILE = "train.log"
 SNAPSHOTS_DIR = "snapshots"
+SNAPSHOT_PREFIX = "step_"
+"""A snapshot's folder is SNAPSHOTS_DIR/SNAPSHOT_PREFIX + its step in six digits."""
 HASHED_ARTIFACTS = (actor_onnx.FILE, rollout.FILE, CURVE_FILE, EVALS_FILE, LOG_FILE)
 """The files `artifact_sha256` must name (snapshots carry their own hashes)."""
 BASELINES = ("stand", "random", "trot")
-CURVE_COLUMNS = (
-    "step",
-    "episodes",
-    "forward_distance_mean",
-    "forward_distance_sd",
-    "forward_distance_iqm",
-    "forward_distance_iqm_low",
-    "forward_distance_iqm_high",
-    "episode_return_mean",
-    "episode_return_sd",
-    "stays_up_frac",
-    "length_mean",
-    "hero_forward_distance",
-    "hero_length",
-    "hero_terminated",
-)
+"""The quadruped's baselines, the default below until every caller names its env's."""
+
+
+def curve_columns(measure: str) -> tuple[str, ...]:
+    """training_curve.csv's header for a run judged by `measure` (its env's
+    Outcome)."""
+    stats = ("mean", "sd", "iqm", "iqm_low", "iqm_high")
+    return (
+        "step",
+        "episodes",
+        *(f"{measure}_{k}" for k in stats),
+        "episode_return_mean",
+        "episode_return_sd",
+        "stays_up_frac",
+        "length_mean",
+        f"hero_{measure}",
+        "hero_length",
+        "hero_terminated",
+    )
+
+
+def evals_columns(summary: dict) -> tuple[str, ...]:
+    """training_evals.csv's header: step, start, then the episode summary's fields."""
+    return ("step", "start", *summary)
+
+
+CURVE_COLUMNS = curve_columns("forward_distance")
 """training_curve.csv: one row per evaluation, the curve points then the final."""
+CURVE_KEY = "step"
+"""The curve's column that must increase row by row."""
 EVALS_COLUMNS = (
     "step",
     "start",
@@ -55,14 +79,87 @@ EVALS_COLUMNS = (
     "return_action",
 )
 """training_evals.csv: one row per start of every evaluation."""
+ARGS_KINDS = {
+    "seed": k.ID,
+    "total_steps": k.STEPS,
+    "hidden_dim": k.COUNT,
+    "batch_size": k.COUNT,
+    "buffer_size": k.COUNT,
+    "lr": k.NUMBER,
+    "gamma": k.NUMBER,
+    "tau": k.NUMBER,
+    "alpha": k.NUMBER,
+    "learning_starts": k.STEPS,
+    "eval_every": k.STEPS,
+    "eval_episodes": k.COUNT,
+    "final_eval_episodes": k.COUNT,
+    "eval_seed": k.ID,
+    "dr_mass_frac": k.TOLERANCE,
+    "threads": k.COUNT,
+}
+"""`args`: the trainer's command-line settings as it parsed them. A trainer's numeric
+flag that a page may show is declared here (the course's trainers share SAC's)."""
+KINDS = {
+    "args": ARGS_KINDS,
+    "seed": k.ID,
+    "machine": {
+        "cpu_count": k.COUNT,
+        "torch_threads": k.COUNT,
+        "cpu_steal_frac": k.FINE_SHARE,
+    },
+    "wall_clock_s": k.SECONDS,
+    "total_steps": k.STEPS,
+    "gait_emergence_step": k.STEPS,
+    "evaluation": {
+        "eval_seed": k.ID,
+        "curve_episodes": k.COUNT,
+        "final_episodes": k.COUNT,
+        "hero_seed": k.ID,
+    },
+    "final": AGGREGATE_KINDS,
+    "hero": {
+        "seed": k.ID,
+        "rank_by_distance": k.RANK,
+        "of": k.COUNT,
+        "summary": {
+            **SUMMARY_KINDS,
+            **{c: k.RETURN for c in EVALS_COLUMNS if c.startswith("return_")},
+        },
+    },
+    "baselines": {name: AGGREGATE_KINDS for name in BASELINES},
+    "snapshots": [{"step": k.STEPS}],
+}
+"""The kind of every number of the record (common/formats/kinds.py); the rest of its
+fields are text, yes/no or digests."""
 INT_COLUMNS = ("step", "episodes", "hero_length", "start", "seed", "length")
 BOOL_COLUMNS = ("hero_terminated", "terminated")
+PLACEMENT_ARGS = ("seed", "out", "resume", "fresh", "threads")
+"""walk.py flags that say which seed a run is and where and how it ran, not what it
+trained: left out of the flags in which a run differs from another."""
+
+
+def contract() -> dict:
+    """What a reader's run folder holds, as data for the checker in the page (the
+    player's "Your run", build_site/yours.py): the record's format and file name, the
+    curve's file and columns (which are integers, which booleans, which must increase),
+    where snapshots live, and the args that are no part of what was trained."""
+    return {
+        "format": FORMAT,
+        "file": FILE,
+        "curve_file": CURVE_FILE,
+        "curve_columns": list(CURVE_COLUMNS),
+        "int_columns": [c for c in INT_COLUMNS if c in CURVE_COLUMNS],
+        "bool_columns": [c for c in BOOL_COLUMNS if c in CURVE_COLUMNS],
+        "increasing": CURVE_KEY,
+        "snapshot_folder": f"{SNAPSHOTS_DIR}/{SNAPSHOT_PREFIX}",
+        "placement_args": list(PLACEMENT_ARGS),
+    }
 
 
 def snapshot_dir(step: int) -> str:
     """The folder of the curve point at env step `step`, relative to the run's
     folder."""
-    return f"{SNAPSHOTS_DIR}/step_{step:06d}"
+    return f"{SNAPSHOTS_DIR}/{SNAPSHOT_PREFIX}{step:06d}"
 
 
 def _is_hex(v) -> bool:
@@ -113,8 +210,11 @@ def _snapshot_problems(snaps, total_steps) -> list[str]:
     return out
 
 
-def validate(run) -> list[str]:
-    """Problems with the record's own fields (not yet with the files it names)."""
+def validate(
+    run, measures: tuple[str, ...] = MEASURES, baselines: tuple[str, ...] = BASELINES
+) -> list[str]:
+    """Problems with the record's own fields (not yet with the files it names), for a
+    run whose env's Outcome describes `measures` and whose env has `baselines`."""
     if not isinstance(run, dict) or run.get("format") != FORMAT:
         got = run.get("format") if isinstance(run, dict) else type(run).__name__
         return [f"not a {FORMAT} record (format is {got!r})"]
@@ -133,13 +233,14 @@ def validate(run) -> list[str]:
     problems = _evaluation_problems(run.get("evaluation"))
     out += problems
     final_n = None if problems else run["evaluation"]["final_episodes"]
-    out += aggregate_problems("final", run.get("final"), final_n)
-    baselines = run.get("baselines")
-    if not isinstance(baselines, dict):
-        out.append(f"baselines must map {', '.join(BASELINES)} to Aggregates")
+    out += aggregate_problems("final", run.get("final"), final_n, measures)
+    found = run.get("baselines")
+    if not isinstance(found, dict):
+        out.append(f"baselines must map {', '.join(baselines)} to Aggregates")
     else:
-        for name in BASELINES:
-            out += aggregate_problems(f"baselines.{name}", baselines.get(name), final_n)
+        for name in baselines:
+            agg = found.get(name)
+            out += aggregate_problems(f"baselines.{name}", agg, final_n, measures)
     hero = run.get("hero")
     if not (
         isinstance(hero, dict)
@@ -151,7 +252,7 @@ def validate(run) -> list[str]:
     else:
         if not 1 <= hero["rank_by_distance"] <= hero["of"]:
             out.append(f"hero.rank_by_distance must be 1..{hero['of']}")
-        out += summary_problems("hero.summary", hero.get("summary"))
+        out += summary_problems("hero.summary", hero.get("summary"), measures)
     if total is not None:
         out += _snapshot_problems(run.get("snapshots"), total)
     named = run.get("artifact_sha256")
