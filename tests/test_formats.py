@@ -259,7 +259,9 @@ def test_one_wrong_field_of_an_aggregate_is_one_problem(run, change, problem):
 
 
 def test_an_aggregate_without_its_keys_or_an_object_says_so(run):
-    keys = ", ".join(episode.AGGREGATE_KEYS)
+    keys = ", ".join(
+        (*episode.AGGREGATE_KEYS[:-1], *episode.MEASURES, episode.AGGREGATE_KEYS[-1])
+    )
     assert episode.aggregate_problems("x", None) == [
         f"x must be an Aggregate object ({keys})"
     ]

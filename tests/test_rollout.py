@@ -135,10 +135,11 @@ def test_actions_outside_the_box_are_recorded_as_the_env_applied_them():
 
 
 def test_the_summary_has_the_artifact_format_keys(trot_rollout):
-    from common.formats.episode import SUMMARY_KEYS, summary_problems
+    from common.formats import episode
 
-    assert tuple(trot_rollout["summary"])[: len(SUMMARY_KEYS)] == SUMMARY_KEYS
-    assert summary_problems("summary", trot_rollout["summary"]) == []
+    keys = {*episode.SUMMARY_KEYS, *episode.MEASURES, *episode.SUMMARY_KINDS}
+    assert keys <= set(trot_rollout["summary"])  # what a page may show, by kind
+    assert episode.summary_problems("summary", trot_rollout["summary"]) == []
 
 
 def test_load_says_which_format_it_found_or_that_it_is_not_json(tmp_path):
