@@ -24,9 +24,11 @@ from pathlib import Path
 import mujoco
 
 from common.diagnostics import Diagnostics
+from common.envs import Robot, robot_for_dir, robot_for_spec
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 from common.formats import run_record as R
+from common.formats.episode import SUMMARY_KEYS
 
 from .sources import escapes, read_text
 
@@ -55,6 +57,12 @@ class Artifacts:
     @property
     def spec(self) -> dict:
         return self.rollout["spec"]
+
+    @property
+    def robot(self) -> Robot:
+        """The robot the run trained (its env spec's name): what its episodes are
+        measured by, its baselines, what its page shows."""
+        return robot_for_spec(self.spec)
 
     def path(self, name: str) -> Path:
         return self.folder / name
@@ -91,32 +99,73 @@ def load_artifacts(
         found[name] = p.read_bytes()
     before = len(diags.errors())
     run = _json(folder / RUN, found[RUN], diags) if RUN in found else None
-    if run is not None:
-        _report(folder / RUN, R.validate(run), diags)
-    run_ok = run is not None and len(diags.errors()) == before
     rollout = (
         _json(folder / ROLLOUT, found[ROLLOUT], diags) if ROLLOUT in found else None
     )
+    robot = _robot(folder, run, rollout, diags)
+    if run is not None and robot is not None:
+        baselines = tuple(b.name for b in robot.page.baselines)
+        _report(folder / RUN, R.validate(run, robot.outcome.measures, baselines), diags)
+    run_ok = run is not None and robot is not None and len(diags.errors()) == before
     mjcf = _mjcf(root, folder, run, rollout, diags) if run_ok else None
     model = _model(mjcf, diags) if mjcf else None
     if run_ok:
         _check_hashes(folder, run, found, diags)
     if rollout is not None and model is not None:
-        if _check_pair(folder, "", rollout, found.get(ACTOR), model, None, diags):
+        if _check_pair(
+            robot, folder, "", rollout, found.get(ACTOR), model, None, diags
+        ):
             for snap in run["snapshots"]:
-                _check_snapshot(folder, snap, model, diags)
+                _check_snapshot(robot, folder, snap, model, diags)
+    measure = robot.outcome.measure if robot else None
     curve = (
-        _csv(folder / CURVE, R.CURVE_COLUMNS, diags, R.CURVE_KEY)
-        if CURVE in found
+        _csv(folder / CURVE, R.curve_columns(measure), diags, R.CURVE_KEY)
+        if CURVE in found and robot
         else None
     )
+    summary = (  # the record's own summary fields, else those every record has
+        run["hero"]["summary"]
+        if run_ok
+        else (*SUMMARY_KEYS, *(robot.outcome.measures if robot else ()))
+    )
     evals = (
-        _csv(folder / EVALS, R.EVALS_COLUMNS, diags, None) if EVALS in found else None
+        _csv(folder / EVALS, R.evals_columns(summary), diags, None)
+        if EVALS in found and robot
+        else None
     )
     log = read_text(folder / LOG, diags) if LOG in found else None
     if len(found) < len(FILES) or model is None or len(diags.errors()) > before:
         return None, run if run_ok else None
     return Artifacts(folder, run, rollout, curve, evals, log, mjcf, found), run
+
+
+def _robot(folder: Path, run, rollout, diags: Diagnostics) -> Robot | None:
+    """The robot the run trained: the one whose env spec the hero rollout carries,
+    else (that file unreadable) the one whose env folder run.json hashed; None after
+    saying why neither names one."""
+    spec = rollout.get("spec") if isinstance(rollout, dict) else None
+    if isinstance(spec, dict):
+        try:
+            return robot_for_spec(spec)
+        except ValueError as e:
+            diags.error(folder / ROLLOUT, 1, "artifact-malformed", f"spec: {e}")
+            return None
+    hashed = run.get("sha256") if isinstance(run, dict) else None
+    for rel in hashed if isinstance(hashed, dict) else ():
+        parts = Path(rel).parts
+        if parts[:2] == ("common", "envs") and len(parts) > 3:
+            try:
+                return robot_for_dir(Path(*parts[:3]))
+            except ValueError:
+                continue
+    if run is not None:
+        diags.error(
+            folder / RUN,
+            1,
+            "artifact-malformed",
+            "sha256 names no robot's env folder (common/envs/<robot>/)",
+        )
+    return None
 
 
 def _report(path: Path, problems: list[str], diags: Diagnostics) -> bool:
@@ -225,6 +274,7 @@ def _check_hashes(
 
 
 def _check_pair(
+    robot: Robot,
     folder: Path,
     prefix: str,
     rollout,
@@ -236,7 +286,7 @@ def _check_pair(
     """Validate a rollout and (when both are usable) the actor that recorded it."""
     ok = _report(
         folder / prefix / ROLLOUT,
-        rollout_format.validate(rollout, model.nq, model.nv),
+        robot.rollout_problems(rollout, model.nq, model.nv),
         diags,
     )
     if ok and onnx is not None:
@@ -248,7 +298,7 @@ def _check_pair(
 
 
 def _check_snapshot(
-    folder: Path, snap: dict, model: mujoco.MjModel, diags: Diagnostics
+    robot: Robot, folder: Path, snap: dict, model: mujoco.MjModel, diags: Diagnostics
 ) -> None:
     rollout_path, onnx_path = folder / snap["rollout"], folder / snap["onnx"]
     paths = (rollout_path, onnx_path)
@@ -258,7 +308,14 @@ def _check_snapshot(
     if rollout is not None:
         prefix = R.snapshot_dir(snap["step"])
         _check_pair(
-            folder, prefix, rollout, onnx_path.read_bytes(), model, snap["step"], diags
+            robot,
+            folder,
+            prefix,
+            rollout,
+            onnx_path.read_bytes(),
+            model,
+            snap["step"],
+            diags,
         )
 
 

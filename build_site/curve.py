@@ -1,4 +1,5 @@
-"""The training-curve poster: held-out forward distance and the share staying up.
+"""The training-curve poster: the held-out measure (the robot's Outcome: a quadruped's
+forward distance, a pendulum's time upright) and the share staying up.
 
 Drawn as plain SVG (no plotting library) because its points are more than ink: each
 evaluation is a `<g class="tc-point" data-step="…">` with a `<title>` of its numbers,
@@ -6,7 +7,7 @@ which the player (static/player.js) turns into a radio group that loads that
 evaluation's policy snapshot. With JS off they are the poster's points, the title their
 tooltip.
 
-Per evaluation (training_curve.csv, format v2): the mean forward distance over its K
+Per evaluation (training_curve.csv, format v2): the mean measure over its K
 held-out starts with a band of one standard deviation, and below it, on the same step
 axis, the fraction of the K starts that stay up for the whole episode. Colours are the
 site's CSS custom properties (`--z2r-*`, light and dark), never one baked for one
@@ -18,14 +19,11 @@ from __future__ import annotations
 import math
 from html import escape
 
-from common.formats import kinds
+from common.envs import Robot
+from common.outcome import Outcome
 
 from .svg import attrs, n, shell
 from .values import format_kind
-
-WALK_THRESHOLD = 0.5
-"""Metres: the mean forward distance at which the gait counts as walking
-(docs/artifacts.md)."""
 
 WIDTH, HEIGHT = 640.0, 344.0
 LEFT, RIGHT = 58.0, 548.0
@@ -61,38 +59,44 @@ def nice_ticks(lo: float, hi: float, count: int = 5) -> list[float]:
     return [round(k * step, 10) for k in range(first, last + 1)]
 
 
-def distance(metres: float) -> str:
-    return format_kind(kinds.METRES, metres)
-
-
-def point_label(row: dict) -> str:
+def point_label(row: dict, outcome: Outcome) -> str:
     """What one evaluation says, for its `<title>` (and the player's control label)."""
-    k = row["episodes"]
+    k, m = row["episodes"], outcome.measure
     up = round(row["stays_up_frac"] * k)
-    sd = f" ± {distance(row['forward_distance_sd']).lstrip('+')} sd" if k > 1 else ""
+    value = lambda v: format_kind(outcome.kind, v)  # noqa: E731
+    sd = f" ± {value(row[f'{m}_sd']).lstrip('+')} sd" if k > 1 else ""
     return (
-        f"step {row['step']:,}: mean forward distance "
-        f"{distance(row['forward_distance_mean'])}{sd} over {k} held-out "
+        f"step {row['step']:,}: mean {outcome.noun} "
+        f"{value(row[f'{m}_mean'])}{sd} over {k} held-out "
         f"start{'s' if k != 1 else ''}, {up} of {k} stay up"
     )
 
 
 def curve_svg(
-    curve: list[dict], baselines: dict, emergence_step: int | None, total_steps: int
+    curve: list[dict],
+    baselines: dict,
+    emergence_step: int | None,
+    total_steps: int,
+    robot: Robot,
 ) -> str:
-    """The poster's `<svg>`: distance band and mean, stays-up bars, stand and trot
-    lines, and the emergence marker. `curve`: training_curve.csv's rows; `baselines`:
-    run.json's Aggregates by name (docs/artifacts.md)."""
-    rows = curve
+    """The poster's `<svg>`: the measure's band and mean, stays-up bars, a line per
+    baseline the robot's page names one for, and the emergence marker. `curve`:
+    training_curve.csv's rows; `baselines`: run.json's Aggregates by name
+    (docs/artifacts.md)."""
+    outcome, rows = robot.outcome, curve
     steps = [r["step"] for r in rows]
-    mean = [r["forward_distance_mean"] for r in rows]
-    sd = [r["forward_distance_sd"] or 0.0 for r in rows]
-    stand = baselines["stand"]["forward_distance"]["mean"]
-    trot = baselines["trot"]["forward_distance"]["mean"]
+    mean = [r[f"{outcome.measure}_mean"] for r in rows]
+    sd = [r[f"{outcome.measure}_sd"] or 0.0 for r in rows]
+    lines = [
+        (baselines[b.name][outcome.measure]["mean"], b.curve_line, b.name)
+        for b in robot.page.baselines
+        if b.curve_line
+    ]
+    levels = [value for value, _, _ in lines]
     x_max = max(total_steps, steps[-1])
     lows, highs = [m - s for m, s in zip(mean, sd)], [m + s for m, s in zip(mean, sd)]
     y_ticks = nice_ticks(
-        min(lows + [stand, trot, 0.0]), max(highs + [stand, trot, WALK_THRESHOLD])
+        min(lows + levels + [0.0]), max(highs + levels + [outcome.learned_above])
     )
     y_lo, y_hi = y_ticks[0], y_ticks[-1]
 
@@ -151,17 +155,15 @@ def curve_svg(
         _label((LEFT + RIGHT) / 2, UP_BOTTOM + 34, "env steps", "middle"),
         _el(
             "text",
-            "forward distance (m)",
+            f"{outcome.noun} ({outcome.unit})",
             class_="tick-label",
             text_anchor="middle",
             transform=f"translate(14 {mid}) rotate(-90)",
         ),
         _el("line", x1=LEFT, y1=TOP, x2=LEFT, y2=BOTTOM, paint=("fg", "stroke")),
     ]
-    for value, name, colour in (
-        (stand, "just stand", "muted"),
-        (trot, "scripted trot", "trot"),
-    ):
+    for value, name, baseline in lines:
+        colour = "trot" if baseline == robot.page.scripted else "muted"
         parts.append(
             _el(
                 "line",
@@ -195,7 +197,8 @@ def curve_svg(
             _label(
                 ex + (-4 if left else 4),
                 TOP + 12,
-                f"walks (> {WALK_THRESHOLD} m) at step {emergence_step:,}",
+                f"{outcome.learned} (> {outcome.learned_above:g} {outcome.unit}) at "
+                f"step {emergence_step:,}",
                 "end" if left else "start",
             )
         )
@@ -280,7 +283,7 @@ def curve_svg(
         at = {"cx": x(r["step"]), "cy": y(m)}
         controls.append(
             f'<g class="tc-point" data-step="{r["step"]}">'
-            + _el("title", point_label(r))
+            + _el("title", point_label(r, outcome))
             + _el("circle", class_="tc-hit", r="11", fill="transparent", **at)
             + _el(
                 "circle",
@@ -295,7 +298,7 @@ def curve_svg(
             + "</g>"
         )
     parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
-    title, desc = _describe(rows, stand, trot, emergence_step)
+    title, desc = _describe(rows, lines, emergence_step, robot)
     # the plot's mapping, for curves the page draws over this one (player-yours.js)
     mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
     mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
@@ -311,29 +314,30 @@ def curve_svg(
 
 
 def _describe(
-    rows: list[dict], stand: float, trot: float, emergence_step: int | None
+    rows: list[dict], lines: list, emergence_step: int | None, robot: Robot
 ) -> tuple[str, str]:
-    d = distance
-    best = max(rows, key=lambda r: r["forward_distance_mean"])
+    outcome = robot.outcome
+    column = f"{outcome.measure}_mean"
+    d = lambda v: format_kind(outcome.kind, v)  # noqa: E731
+    best = max(rows, key=lambda r: r[column])
     first, last = rows[0], rows[-1]
-    walks = (
-        f"the mean first clears {WALK_THRESHOLD} m at step {emergence_step:,}"
+    level = f"{outcome.learned_above:g} {outcome.unit}"
+    learned = (
+        f"the mean first clears {level} at step {emergence_step:,}"
         if emergence_step is not None
-        else f"the mean never clears {WALK_THRESHOLD} m"
+        else f"the mean never clears {level}"
     )
     up = ", ".join(f"{round(100 * r['stays_up_frac'])}%" for r in rows)
-    first_d, last_d = (
-        d(first["forward_distance_mean"]),
-        d(last["forward_distance_mean"]),
-    )
+    described = {b.name: b.described for b in robot.page.baselines}
+    dashed = " and ".join(f"{described[name]} ({d(v)})" for v, _, name in lines)
     desc = (
         f"{len(rows)} held-out evaluations from step {first['step']:,} to "
-        f"{last['step']:,}: mean forward distance {first_d} at the first, {last_d} at "
-        f"the last, best {d(best['forward_distance_mean'])} at step {best['step']:,}; "
-        f"{walks}. Fraction of starts staying up, evaluation by evaluation: {up}. "
-        f"Dashed lines: just standing ({d(stand)}) and the scripted trot ({d(trot)})."
+        f"{last['step']:,}: mean {outcome.noun} {d(first[column])} at the first, "
+        f"{d(last[column])} at the last, best {d(best[column])} at step "
+        f"{best['step']:,}; {learned}. Fraction of starts staying up, evaluation by "
+        f"evaluation: {up}." + (f" Dashed lines: {dashed}." if lines else "")
     )
     return (
-        "Training curve: held-out forward distance and staying up, against env steps",
+        f"Training curve: held-out {outcome.noun} and staying up, against env steps",
         desc,
     )

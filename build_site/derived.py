@@ -10,13 +10,16 @@ the builder computes the namespace from them on every build. What a page can nam
     reference_run    run's headline numbers: total_steps, wall_clock_minutes,
                      cpu_steal_frac, gait_emergence_step, final, hero, baselines
     seeds            one entry per record in meta.yaml's `seed_runs`: seed, run_record,
-                     gait_emergence_step, walks, final (an Aggregate), actor_sha256
+                     gait_emergence_step, the robot's Outcome verb (`walks`,
+                     `balances`: its final mean past the Outcome's level), final (an
+                     Aggregate), actor_sha256
                      (as the record names it), and robustness where that run's
                      folder has a robustness.json (build_site/course.py attaches it)
     seeds_pooled     an Aggregate over every held-out episode of every seed's final
                      policy
     training_curve   evals, evals_with_falls, evals_after_emergence,
-                     walking_evals_after_emergence
+                     walking_evals_after_emergence (evaluations past the Outcome's
+                     level; the name is the quadruped's, kept for chapter 2.5)
     exercise_runs    each exercises/results/<id>.json, as the exercise checks wrote it
     robustness       the artifacts' robustness.json, when there is one
                      (build_site/robustness.py)
@@ -32,13 +35,11 @@ from common.formats import env_spec, exercise, robustness, run_record
 from common.formats import kinds as k
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
+from common.outcome import Outcome
 from common.stats import aggregate
 
 from .sources import escapes, line_of
 
-WALKS_AT = 0.5
-"""Metres: the chapter's definition of walking (walk.py's WALKS_AT), for mean
-distances."""
 DERIVED = (
     "run",
     "spec",
@@ -101,13 +102,16 @@ def chapter_namespace(
             "hero": run["hero"],
             "baselines": run["baselines"],
         },
-        "training_curve": curve_facts(artifacts.curve, run["gait_emergence_step"]),
+        "training_curve": curve_facts(
+            artifacts.curve, run["gait_emergence_step"], artifacts.robot.outcome
+        ),
     }
     seeds = seed_entries(meta, meta_path, artifacts, diags)
     if seeds is not None:
         namespace["seeds"] = seeds
         namespace["seeds_pooled"] = aggregate(
-            [s for entry in seeds for s in entry["final"]["per_start"]]
+            [s for entry in seeds for s in entry["final"]["per_start"]],
+            artifacts.robot.outcome.measures,
         )
     results = chapter_folder / "exercises" / "results"
     if results.is_dir():
@@ -117,16 +121,17 @@ def chapter_namespace(
     return namespace
 
 
-def curve_facts(curve: list[dict], emergence: int | None) -> dict:
+def curve_facts(curve: list[dict], emergence: int | None, outcome: Outcome) -> dict:
     """What the prose says about the curve: how many evaluations, how many had a start
-    that fell, and whether the gait keeps coming back once it has appeared."""
+    that fell, and whether the skill keeps coming back once it has appeared."""
     after = [r for r in curve if emergence is not None and r["step"] >= emergence]
+    column = f"{outcome.measure}_mean"
     return {
         "evals": len(curve),
         "evals_with_falls": sum(r["stays_up_frac"] < 1.0 for r in curve),
         "evals_after_emergence": len(after),
         "walking_evals_after_emergence": sum(
-            r["forward_distance_mean"] > WALKS_AT for r in after
+            r[column] > outcome.learned_above for r in after
         ),
     }
 
@@ -135,6 +140,7 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
     """meta.yaml's `seed_runs` (run records relative to the artifacts folder, the
     reference run's own run.json among them), each read and checked to share the
     reference budget."""
+    outcome = artifacts.robot.outcome
     paths = meta.get("seed_runs")
     if paths is None:
         return None
@@ -173,7 +179,7 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
         record = _read_json(path, diags)
         if record is None:
             continue
-        problems = seed_record_problems(record)
+        problems = seed_record_problems(record, outcome)
         if problems:
             for message in problems:
                 diags.error(path, 1, "artifact-malformed", message)
@@ -202,7 +208,8 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
                 "seed": record["seed"],
                 "run_record": rel,
                 "gait_emergence_step": record["gait_emergence_step"],
-                "walks": record["final"]["forward_distance"]["mean"] > WALKS_AT,
+                outcome.learned: record["final"][outcome.measure]["mean"]
+                > outcome.learned_above,
                 "final": record["final"],
                 "actor_sha256": (record.get("artifact_sha256") or {}).get(ACTOR),
             }
@@ -210,7 +217,7 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
     return entries if len(entries) == len(paths) else None
 
 
-def seed_record_problems(record) -> list[str]:
+def seed_record_problems(record, outcome: Outcome) -> list[str]:
     """What a seed's run record must hold for the seeds table and claims: the fields
     seed_entries reads, each of its type (a seed record need not carry the reference
     run's hero or snapshots)."""
@@ -224,7 +231,9 @@ def seed_record_problems(record) -> list[str]:
     step = record.get("gait_emergence_step", "absent")
     if not (step is None or is_int(step)):
         out.append(f"gait_emergence_step must be an integer or null, got {step!r}")
-    return out + aggregate_problems("final", record.get("final"))
+    return out + aggregate_problems(
+        "final", record.get("final"), measures=outcome.measures
+    )
 
 
 def _read_json(path: Path, diags: Diagnostics):

@@ -93,6 +93,7 @@ def poster(name: str, artifacts: Artifacts, mjcf: Path, cache: FigureCache) -> s
                 run["baselines"],
                 run["gait_emergence_step"],
                 run["total_steps"],
+                artifacts.robot,
             ),
         )
     if name == "baselines":
@@ -101,7 +102,12 @@ def poster(name: str, artifacts: Artifacts, mjcf: Path, cache: FigureCache) -> s
         return cache.get(
             name,
             [artifacts.inputs[RUN]],
-            lambda: baselines_svg(run["final"], run["baselines"]),
+            lambda: baselines_svg(
+                run["final"],
+                run["baselines"],
+                artifacts.robot,
+                artifacts.spec["episode_steps"] * artifacts.spec["control_period"],
+            ),
         )
     if name == "gait-phases":
         from .posters import gait_svg

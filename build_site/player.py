@@ -27,6 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from common.envs import robot_for_spec
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 
@@ -63,7 +64,12 @@ def _check_rollout(
 ) -> None:
     """The rollout's one validator (common/formats/rollout.py), plus what only the
     player needs: that it was recorded under the env the live player builds."""
-    problems = rollout_format.validate(rollout, model.nq, model.nv)
+    try:
+        problems = robot_for_spec(rollout.get("spec")).rollout_problems(
+            rollout, model.nq, model.nv
+        )
+    except ValueError as e:
+        problems = [f"spec: {e}"]
     if problems:
         raise PlayerDataError(path, problems[0])
     if rollout["spec"] != spec:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from html import escape
 
+from common.envs import Robot
 from common.formats import kinds
 
 from .svg import attrs, n, shell
@@ -17,19 +18,21 @@ from .values import format_kind
 
 # -- baselines -------------------------------------------------------------------------
 
-BAR_ORDER = ("random", "stand", "trot", "learned")
 ROW_H, BAR_H = 44.0, 16.0
 LABEL_W, BAR_W, NOTE_W = 78.0, 300.0, 250.0
 
 
-def baselines_svg(final: dict, baselines: dict) -> str:
-    """Per policy, its mean forward distance over the held-out starts as a bar from a
-    zero line, every start as a dot on it (a fall drawn hollow), and beside it the mean
-    return and how many starts stayed up: the spread is part of the result."""
-    rows = [
-        (name, baselines[name] if name != "learned" else final) for name in BAR_ORDER
-    ]
-    every = [s["forward_distance"] for _, agg in rows for s in agg["per_start"]]
+def baselines_svg(
+    final: dict, baselines: dict, robot: Robot, episode_seconds: float
+) -> str:
+    """Per policy (the robot's baselines in its page's order, then the learned one),
+    its mean measure over the held-out starts as a bar from a zero line, every start as
+    a dot on it (a fall drawn hollow), and beside it the mean return and how many starts
+    stayed up: the spread is part of the result."""
+    outcome, measure = robot.outcome, robot.outcome.measure
+    rows = [(b.name, baselines[b.name]) for b in robot.page.baselines]
+    rows.append(("learned", final))
+    every = [s[measure] for _, agg in rows for s in agg["per_start"]]
     lo, hi = min(0.0, *every), max(0.0, *every)
     span = (hi - lo) or 1.0
     x_of = lambda d: LABEL_W + (d - lo) / span * BAR_W  # noqa: E731
@@ -37,15 +40,17 @@ def baselines_svg(final: dict, baselines: dict) -> str:
     top = 18.0
     width, height = LABEL_W + BAR_W + NOTE_W, top + ROW_H * len(rows) + 8
     parts = [
-        f'<text class="axis-note" x="{n(zero)}" y="12" text-anchor="middle">0 m</text>'
+        f'<text class="axis-note" x="{n(zero)}" y="12" text-anchor="middle">'
+        f"0 {escape(outcome.unit)}</text>"
     ]
     for i, (name, agg) in enumerate(rows):
         y = top + i * ROW_H
-        mean = agg["forward_distance"]["mean"]
+        mean = agg[measure]["mean"]
+        scripted = " bar-scripted" if name == robot.page.scripted else ""
         x0, x1 = sorted((zero, x_of(mean)))
         dots = "".join(
             f'<circle class="start {"fell" if s["terminated"] else "up"}" '
-            f'cx="{n(x_of(s["forward_distance"]))}" cy="{n(y + BAR_H / 2)}" r="2.6"/>'
+            f'cx="{n(x_of(s[measure]))}" cy="{n(y + BAR_H / 2)}" r="2.6"/>'
             for s in agg["per_start"]
         )
         note = (
@@ -56,12 +61,12 @@ def baselines_svg(final: dict, baselines: dict) -> str:
             f'<g class="bar-row bar-{name}" {attrs(data_policy=name)}>'
             f'<text class="bar-label" x="{n(LABEL_W - 8)}" y="{n(y + BAR_H - 3)}" '
             f'text-anchor="end">{escape(name)}</text>'
-            f'<rect class="bar bar-{name}" x="{n(x0)}" y="{n(y)}" '
+            f'<rect class="bar bar-{name}{scripted}" x="{n(x0)}" y="{n(y)}" '
             f'width="{n(max(x1 - x0, 1.0))}" height="{n(BAR_H)}" '
             f'fill="currentColor"/>{dots}'
             f'<text class="bar-value" x="{n(LABEL_W + BAR_W + 10)}" '
             f'y="{n(y + BAR_H - 3)}">'
-            f"{escape(format_kind(kinds.METRES, mean))} mean</text>"
+            f"{escape(format_kind(outcome.kind, mean))} mean</text>"
             f'<text class="bar-note" x="{n(LABEL_W + BAR_W + 10)}" '
             f'y="{n(y + BAR_H + 13)}">'
             f"{escape(note)}</text></g>"
@@ -72,7 +77,7 @@ def baselines_svg(final: dict, baselines: dict) -> str:
     )
     desc = "; ".join(
         f"{name}: mean "
-        f"{format_kind(kinds.METRES, agg['forward_distance']['mean'])}, "
+        f"{format_kind(outcome.kind, agg[measure]['mean'])}, "
         f"mean return {format_kind(kinds.RETURN, agg['episode_return']['mean'])}, "
         f"stays up {agg['stays_up']} of {agg['episodes']}"
         for name, agg in rows
@@ -82,9 +87,10 @@ def baselines_svg(final: dict, baselines: dict) -> str:
         "baselines-svg",
         width,
         height,
-        f"Forward distance of each policy over {episodes} held-out 10 s episodes",
-        f"Bars of mean forward distance from the start line, one dot per held-out "
-        f"start (hollow: it fell). {desc}.",
+        f"{outcome.noun.capitalize()} of each policy over {episodes} held-out "
+        f"{episode_seconds:g} s episodes",
+        f"Bars of mean {outcome.noun} from {robot.page.bars_from}, one dot per "
+        f"held-out start (hollow: it fell). {desc}.",
         "\n".join(parts),
     )
 

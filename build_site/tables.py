@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from common.envs import Robot
 from common.formats import kinds
 
 from .values import format_kind
@@ -40,16 +41,15 @@ def _unbroken(text: str) -> str:
     return text.replace(" ", "\u00a0")
 
 
-def _aggregate_cells(agg: dict) -> list[str]:
+def _aggregate_cells(agg: dict, robot: Robot) -> list[str]:
     """A mean with its spread, and an IQM with its interval, each allowed one line break
     (before the spread or the interval), so the table fits the column."""
-    d, r = agg["forward_distance"], agg["episode_return"]
-    spread = format_kind(kinds.spread(kinds.METRES), d["sd"])
-    iqm, low, high = (
-        format_kind(kinds.METRES, d[s]) for s in ("iqm", "iqm_low", "iqm_high")
-    )
+    kind = robot.outcome.kind
+    d, r = agg[robot.outcome.measure], agg["episode_return"]
+    spread = format_kind(kinds.spread(kind), d["sd"])
+    iqm, low, high = (format_kind(kind, d[s]) for s in ("iqm", "iqm_low", "iqm_high"))
     return [
-        f"{_unbroken(format_kind(kinds.METRES, d['mean']))} {_unbroken(f'± {spread}')}",
+        f"{_unbroken(format_kind(kind, d['mean']))} {_unbroken(f'± {spread}')}",
         f"{_unbroken(iqm)} {_unbroken(f'[{low}, {high}]')}",
         _unbroken(stays_up_text(agg)),
         format_kind(kinds.RETURN, r["mean"]),
@@ -57,38 +57,42 @@ def _aggregate_cells(agg: dict) -> list[str]:
     ]
 
 
-_AGGREGATE_HEADERS = [
-    "forward distance, mean ± sd",
-    "IQM [95% CI]",
-    "stays up",
-    "mean return",
-    "mean length",
-]
+def _aggregate_headers(robot: Robot) -> list[str]:
+    return [
+        f"{robot.outcome.noun}, mean ± sd",
+        "IQM [95% CI]",
+        "stays up",
+        "mean return",
+        "mean length",
+    ]
+
+
 _AGGREGATE_NUMERIC = [True, True, True, True, True]
 
 
-def baselines_table(run: dict) -> Table:
+def baselines_table(run: dict, robot: Robot) -> Table:
     rows = [
-        [name, *_aggregate_cells(run["baselines"][name])]
-        for name in ("random", "stand", "trot")
+        [b.name, *_aggregate_cells(run["baselines"][b.name], robot)]
+        for b in robot.page.baselines
     ]
-    rows.append(["learned", *_aggregate_cells(run["final"])])
+    rows.append(["learned", *_aggregate_cells(run["final"], robot)])
     n = run["final"]["episodes"]
     return Table(
-        f"The baselines and the learned gait on the same {n} held-out starts",
-        ["policy", *_AGGREGATE_HEADERS],
+        f"The baselines and the learned {robot.page.skill} on the same {n} held-out "
+        "starts",
+        ["policy", *_aggregate_headers(robot)],
         rows,
         [False, *_AGGREGATE_NUMERIC],
     )
 
 
-def seeds_table(seeds) -> Table:
+def seeds_table(seeds, robot: Robot) -> Table:
     if not isinstance(seeds, list) or not seeds:
         raise TableUnavailable("the chapter has no seed runs (meta.yaml's `seed_runs`)")
     rows = [
         [
             format_kind(kinds.ID, s["seed"]),
-            *_aggregate_cells(s["final"]),
+            *_aggregate_cells(s["final"], robot),
             format_kind(kinds.STEPS, s["gait_emergence_step"])
             if s["gait_emergence_step"] is not None
             else "never",
@@ -98,7 +102,7 @@ def seeds_table(seeds) -> Table:
     n = seeds[0]["final"]["episodes"]
     return Table(
         f"Each training seed's final policy at the same budget, on {n} held-out starts",
-        ["seed", *_AGGREGATE_HEADERS, "first walks at step"],
+        ["seed", *_aggregate_headers(robot), f"first {robot.outcome.learned} at step"],
         rows,
         [True, *_AGGREGATE_NUMERIC, True],
     )
@@ -163,9 +167,9 @@ def make_table(name: str, chapter) -> Table:
     """Table `name` (one of TABLES) from a chapter's data; TableUnavailable if it lacks
     some."""
     if name == "baselines":
-        return baselines_table(chapter.artifacts.run)
+        return baselines_table(chapter.artifacts.run, chapter.artifacts.robot)
     if name == "seeds":
-        return seeds_table(chapter.namespace.get("seeds"))
+        return seeds_table(chapter.namespace.get("seeds"), chapter.artifacts.robot)
     if name == "wallclock":
         return wallclock_table(chapter.wallclock)
     if name == "observation":

@@ -23,6 +23,10 @@ class Outcome:
     step where that happens is the run's emergence step."""
     learned: str
     """What a policy past that level does, as a verb ("walks")."""
+    kind: str
+    """How the page formats `measure` (common/formats/kinds.py: metres, seconds)."""
+    noun: str
+    """`measure` in words, for axis labels and captions ("forward distance")."""
 
     @property
     def measures(self) -> tuple[str, str]:

@@ -12,7 +12,38 @@ import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from common.formats import kinds
 from common.outcome import Outcome
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """One of a robot's yardstick policies (its package's `BASELINES`), as the page
+    shows it."""
+
+    name: str
+    """Its key in `BASELINES` and in a run record's `baselines`."""
+    described: str
+    """It in a few words, for captions ("just standing")."""
+    curve_line: str | None = None
+    """The label of its dashed line across the training curve; None draws none."""
+
+
+@dataclass(frozen=True)
+class RobotPage:
+    """What the site shows of a robot that its env spec does not say."""
+
+    baselines: tuple[Baseline, ...]
+    """Every baseline, in the order the baselines poster and table list them (the
+    learned policy comes last). The one named `scripted`, if any, is painted in the
+    scripted controller's colour."""
+    skill: str
+    """What the learned policy does, as a noun, for captions ("gait")."""
+    scripted: str | None = None
+    """The baseline a person wrote by hand, which the page compares the learned policy
+    with."""
+    bars_from: str = "zero"
+    """Where the baselines poster's bars start, in words ("the start line")."""
 
 
 @dataclass(frozen=True)
@@ -23,6 +54,19 @@ class Robot:
     """The folder under common/envs/ that holds its MJCF and env."""
     env_class: str
     outcome: Outcome
+    page: RobotPage
+    traces: tuple[str, ...]
+    """The numbers its hero rollout records per state besides qpos and qvel
+    (common/formats/rollout.py)."""
+
+    def rollout_problems(self, rollout, nq: int, nv: int) -> list[str]:
+        """`rollout`'s problems as this robot's hero rollout (the format's one
+        validator, told this robot's traces and measures)."""
+        from common.formats import rollout as rollout_format
+
+        return rollout_format.validate(
+            rollout, nq, nv, self.traces, self.outcome.measures
+        )
 
 
 ROBOTS = (
@@ -30,13 +74,50 @@ ROBOTS = (
         "zero2robot-quadruped",
         "quadruped",
         "QuadrupedEnv",
-        Outcome("forward_distance", "m", "fwd_dist", 0.5, "walks"),
+        Outcome(
+            "forward_distance",
+            "m",
+            "fwd_dist",
+            0.5,
+            "walks",
+            kinds.METRES,
+            "forward distance",
+        ),
+        RobotPage(
+            (
+                Baseline("random", "random actions"),
+                Baseline("stand", "just standing", "just stand"),
+                Baseline("trot", "the scripted trot", "scripted trot"),
+            ),
+            skill="gait",
+            scripted="trot",
+            bars_from="the start line",
+        ),
+        ("torso_x",),
     ),
     Robot(
         "zero2robot-pendulum",
         "pendulum",
         "PendulumEnv",
-        Outcome("upright_time", "s", "upright", 5.0, "balances"),
+        Outcome(
+            "upright_time",
+            "s",
+            "upright",
+            5.0,
+            "balances",
+            kinds.SECONDS,
+            "time upright",
+        ),
+        RobotPage(
+            (
+                Baseline("zero", "no torque", "no torque"),
+                Baseline("random", "random torques"),
+                Baseline("swing_up", "the energy pump with a PD catch", "swing-up"),
+            ),
+            skill="swing-up",
+            scripted="swing_up",
+        ),
+        ("angle",),
     ),
 )
 """The quadruped's row is kept here, not in its package, because its package's files

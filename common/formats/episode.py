@@ -25,16 +25,21 @@ SUMMARY_KINDS = {
     "seed": k.ID,
     "forward_distance": k.METRES,
     "mean_forward_velocity": k.METRES_PER_SECOND,
+    "upright_time": k.SECONDS,
+    "final_angle": k.RADIANS,
     "episode_return": k.RETURN,
     "length": k.LENGTH,
 }
-"""The kind of each number of an episode summary (`terminated` is a yes/no)."""
+"""The kind of each number of an episode summary (`terminated` is a yes/no), for every
+robot's summary (common/envs/: the quadruped's distance and velocity, the pendulum's
+time upright and final angle): a field's name means one thing in any env."""
 AGGREGATE_KINDS = {
     "episodes": k.COUNT,
     "stays_up": k.COUNT,
     "stays_up_frac": k.SHARE,
     "length_mean": k.LENGTH,
     "forward_distance": k.statistics(k.METRES),
+    "upright_time": k.statistics(k.SECONDS),
     "episode_return": k.statistics(k.RETURN),
     "per_start": [SUMMARY_KINDS],
 }

@@ -1,26 +1,28 @@
-"""The recorded episode, `zero2robot-rollout/1` (written by
-common/envs/quadruped/rollout.py).
+"""The recorded episode, `zero2robot-rollout/1` (written by each robot's
+common/envs/<robot>/rollout.py).
 
 Fields (JSON, one object): `format`, `seed`, `spec` (the env spec it ran under),
 `steps` N, then per state (N + 1 rows: after reset, then after each step) `qpos`,
-`qvel`, `torso_x`, and per step (N rows) `action`, `foot_contact`, `reward`, and
-`summary` (the episode's EpisodeStats.summary()). `validate` is the one check of that
-shape: row counts, row widths against the model and the spec, and finiteness, each
-problem naming its field and row.
+`qvel` and the robot's own traces (the quadruped's `torso_x`, the pendulum's
+`angle`), and per step (N rows) `action`, `reward`, `foot_contact` where the spec
+names `feet`, and `summary` (the episode's EpisodeStats.summary()). `validate` is
+the one check of that shape: row counts, row widths against the model and the spec,
+and finiteness, each problem naming its field and row.
 """
 
 from __future__ import annotations
 
-from .episode import is_int, is_number, summary_problems
+from .episode import MEASURES, is_int, is_number, summary_problems
 
 FORMAT = "zero2robot-rollout/1"
 FILE = "hero_rollout.json"
-STATE_FIELDS = ("qpos", "qvel", "torso_x")
-"""N + 1 rows each: the state after reset, then after each of the N steps."""
-STEP_FIELDS = ("action", "foot_contact", "reward")
-"""N rows each: what each step did and got."""
-FIELDS = ("format", "seed", "spec", "steps", *STATE_FIELDS, *STEP_FIELDS, "summary")
-SPEC_KEYS = ("observation", "feet", "mjcf", "control_period", "act_dim", "obs_dim")
+STATE_FIELDS = ("qpos", "qvel")
+"""N + 1 rows each: the state after reset, then after each of the N steps (a robot's
+traces, numbers, are more such fields)."""
+STEP_FIELDS = ("action", "reward")
+"""N rows each: what each step did and got (and `foot_contact`, for a robot with
+feet)."""
+SPEC_KEYS = ("observation", "mjcf", "control_period", "act_dim", "obs_dim")
 
 
 def _row_problem(field: str, i: int, row, width: int | None, what: str) -> str | None:
@@ -42,9 +44,16 @@ def _row_problem(field: str, i: int, row, width: int | None, what: str) -> str |
     return None
 
 
-def validate(r, nq: int, nv: int) -> list[str]:
+def validate(
+    r,
+    nq: int,
+    nv: int,
+    traces: tuple[str, ...] = ("torso_x",),
+    measures: tuple[str, ...] = MEASURES,
+) -> list[str]:
     """Problems with rollout `r` recorded on a model with `nq` qpos and `nv` qvel
-    entries."""
+    entries, by a robot whose rollouts carry `traces` per state and whose summaries
+    the Outcome `measures` describe (common/envs/__init__.py)."""
     if not isinstance(r, dict) or r.get("format") != FORMAT:
         got = r.get("format") if isinstance(r, dict) else type(r).__name__
         return [f"not a {FORMAT} file (format is {got!r})"]
@@ -52,7 +61,7 @@ def validate(r, nq: int, nv: int) -> list[str]:
     if not (
         isinstance(spec, dict)
         and all(k in spec for k in SPEC_KEYS)
-        and isinstance(spec["feet"], list)
+        and isinstance(spec.get("feet", []), list)
         and is_int(spec["act_dim"])
     ):
         return [f"spec must be the env spec ({', '.join(SPEC_KEYS)}, ...)"]
@@ -64,14 +73,16 @@ def validate(r, nq: int, nv: int) -> list[str]:
     widths = {
         "qpos": (nq, f"nq of {spec['mjcf']}"),
         "qvel": (nv, f"nv of {spec['mjcf']}"),
-        "torso_x": (None, ""),
+        **{trace: (None, "") for trace in traces},
         "action": (spec["act_dim"], "the spec's act_dim"),
         "reward": (None, ""),
     }
+    states = (*STATE_FIELDS, *traces)
+    steps = (*STEP_FIELDS, *(("foot_contact",) if "feet" in spec else ()))
     out = []
-    for field in (*STATE_FIELDS, *STEP_FIELDS):
+    for field in (*states, *steps):
         rows = r.get(field)
-        count = n + 1 if field in STATE_FIELDS else n
+        count = n + 1 if field in states else n
         if not isinstance(rows, list) or len(rows) != count:
             got = len(rows) if isinstance(rows, list) else type(rows).__name__
             out.append(f"{field} must have {count} rows for {n} steps, has {got}")
@@ -107,4 +118,4 @@ def validate(r, nq: int, nv: int) -> list[str]:
         )
         if problem:
             out.append(problem)
-    return out + summary_problems("summary", r.get("summary"))
+    return out + summary_problems("summary", r.get("summary"), measures)

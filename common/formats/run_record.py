@@ -124,9 +124,10 @@ KINDS = {
         "summary": {
             **SUMMARY_KINDS,
             **{c: k.RETURN for c in EVALS_COLUMNS if c.startswith("return_")},
+            "return_effort": k.RETURN,  # the pendulum's action cost
         },
     },
-    "baselines": {name: AGGREGATE_KINDS for name in BASELINES},
+    "baselines": {k.ANY_KEY: AGGREGATE_KINDS},
     "snapshots": [{"step": k.STEPS}],
 }
 """The kind of every number of the record (common/formats/kinds.py); the rest of its

@@ -23,6 +23,7 @@ from markupsafe import Markup
 
 from build_site import hero, player, vendor
 from build_site.curve import curve_svg
+from common.envs import robot_for_spec
 from common.formats import run_record as R
 
 TEMPLATES = Path(player.__file__).with_name("templates")
@@ -167,6 +168,7 @@ def build_site(
                     run["baselines"],
                     run["gait_emergence_step"],
                     run["total_steps"],
+                    robot_for_spec(rollout["spec"]),
                 )
             )
             + Markup("</figure>")

@@ -1,0 +1,175 @@
+"""A chapter whose robot is the pendulum builds into a page with no change to the
+builder: a course made here from three tiny real sac.py runs (the reference and two
+more seeds) builds --strict, and its posters, tables and prose read the pendulum's
+Outcome (time upright, in seconds) and its own baselines (zero, random, swing_up)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from test_build_support import parse_html
+from test_sac_chapter import SAC, TINY
+
+from build_site import write
+from build_site.values import format_kind
+from common.formats import kinds
+from common.formats import run_record as R
+
+REPO = Path(__file__).resolve().parents[1]
+CHAPTER = "ch2.2_sac"
+SEEDS = (1, 2)
+"""The seeds run besides the reference run's (sac.py's default seed)."""
+
+COURSE_YAML = f"""\
+title: a pendulum course
+description: One chapter on the pendulum, made by the tests from tiny sac.py runs.
+repository: github.com/zero2robot/zero2robot
+chapters:
+  - {CHAPTER}
+"""
+META_YAML = """\
+artifacts: policies/ch2.2_sac
+seed_runs: [run.json, seeds/seed1/run.json, seeds/seed2/run.json]
+claims:
+- id: swing-up-beats-zero
+  text: the energy pump keeps the pole up longer than no torque
+  expr: >-
+    reference_run.baselines.swing_up.upright_time.mean
+    > reference_run.baselines.zero.upright_time.mean
+- id: balances-is-the-outcome
+  text: a seed balances exactly when its mean time upright passes five seconds
+  expr: all(s.balances == (s.final.upright_time.mean > 5.0) for s in seeds)
+"""
+CHAPTER_MD = """\
+---
+title: The Pendulum Swings
+number: "2.2"
+phase: Testing
+summary: A pendulum chapter built from tiny real sac.py runs.
+headline:
+  value: reference_run.final.upright_time.mean
+  label: upright on average over the held-out starts
+objectives:
+  - read a pendulum's numbers
+---
+
+## What it learned
+
+The learned policy keeps the pole up for {{ reference_run.final.upright_time.mean }} on
+average; the energy pump manages
+{{ reference_run.baselines.swing_up.upright_time.mean }}.
+
+::: figure training-curve
+
+::: figure baselines
+
+::: table baselines
+
+::: table seeds
+
+::: table observation
+"""
+
+
+def _sac(out: Path, *extra: str) -> None:
+    subprocess.run(
+        [sys.executable, str(SAC), *TINY, *extra, "--out", str(out)],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=REPO,
+    )
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("pendulum") / "course"
+    chapter = root / "chapters" / CHAPTER
+    chapter.mkdir(parents=True)
+    (root / "common").symlink_to(REPO / "common")
+    shutil.copy(SAC, chapter / SAC.name)  # the trainer run.json hashes
+    (root / "course.yaml").write_text(COURSE_YAML)
+    (chapter / "meta.yaml").write_text(META_YAML)
+    (chapter / "chapter.md").write_text(CHAPTER_MD)
+    out = root / "policies" / CHAPTER
+    _sac(out)
+    for seed in SEEDS:
+        _sac(out / "seeds" / f"seed{seed}", "--seed", str(seed))
+    return root
+
+
+@pytest.fixture(scope="module")
+def built(course) -> Path:
+    site = course / "site"
+    diags = write.build(course, site, strict=True)
+    assert not diags.items, diags.report()
+    return site
+
+
+@pytest.fixture(scope="module")
+def run(course) -> dict:
+    return json.loads((course / "policies" / CHAPTER / R.FILE).read_text())
+
+
+@pytest.fixture(scope="module")
+def dom(built):
+    return parse_html((built / CHAPTER / "index.html").read_text(encoding="utf-8"))
+
+
+def seconds(value: float) -> str:
+    return format_kind(kinds.SECONDS, value)
+
+
+def by_id(dom, id_: str):
+    return next(e for e in dom.iter() if e.attrs.get("id") == id_)
+
+
+def with_class(el, name: str) -> list:
+    return [e for e in el.iter() if name in (e.attrs.get("class") or "").split()]
+
+
+def test_the_prose_reads_the_pendulums_measure_in_seconds(dom, run):
+    text = dom.text()
+    assert seconds(run["final"]["upright_time"]["mean"]) in text
+    assert seconds(run["baselines"]["swing_up"]["upright_time"]["mean"]) in text
+
+
+def test_the_baselines_poster_has_the_pendulums_baselines_then_the_learned(dom, run):
+    svg = by_id(dom, "baselines-svg")
+    rows = with_class(svg, "bar-row")
+    names = ["zero", "random", "swing_up", "learned"]
+    assert [r.attrs.get("data-policy") for r in rows] == names
+    values = [with_class(r, "bar-value")[0].text() for r in rows]
+    aggs = [run["baselines"][n] for n in names[:-1]] + [run["final"]]
+    assert values == [f"{seconds(a['upright_time']['mean'])} mean" for a in aggs]
+    scripted = [r for r in rows if with_class(r, "bar-scripted")]
+    assert [r.attrs["data-policy"] for r in scripted] == ["swing_up"]
+
+
+def test_the_training_curve_plots_time_upright_with_the_pendulums_lines(dom, run):
+    svg = by_id(dom, "training-curve-svg")
+    labels = [t.text() for t in svg.iter("text")]
+    assert "time upright (s)" in labels
+    assert {"no torque", "swing-up"} <= set(labels)
+    points = with_class(svg, "tc-point")
+    assert [int(p.attrs["data-step"]) for p in points] == [200, 400]
+    title = next(points[-1].iter("title")).text()
+    final = run["final"]["upright_time"]["mean"]
+    assert title.startswith(f"step 400: mean time upright {seconds(final)}")
+
+
+def test_the_tables_name_the_measure_and_the_pendulums_rows(dom, run):
+    tables = list(dom.iter("table"))
+    assert len(tables) == 3
+    headers = [[th.text() for th in next(t.iter("tr")).iter("th")] for t in tables]
+    assert headers[0][:2] == ["policy", "time upright, mean ± sd"]
+    assert headers[1][-1] == "first balances at step"
+    body = tables[0].text()
+    assert all(name in body for name in ("zero", "random", "swing_up", "learned"))
+    assert "angular_velocity" in tables[2].text()
