@@ -1,10 +1,14 @@
-"""The hero filmstrip: the quadruped side-on at several moments of the hero episode.
+"""The hero filmstrip: the robot side-on at several moments of the hero episode.
 
 Drawn from the env's own geometry, not a cartoon: the MJCF is loaded with MuJoCo, each
 chosen recorded qpos is put through `mj_kinematics`, and every geom is drawn where
 MuJoCo places it (`geom_xpos`, `geom_xmat`, `geom_size`): a capsule as a round-capped
 line as thick as its diameter, a sphere as a circle. The view is the world x–z plane
-seen from -y, so far-side (+y) legs are drawn first and lighter.
+seen from -y, so far-side (+y) legs are drawn first and lighter. What differs by
+robot is data of its row in common/envs/__init__.py (RobotPage): the colour of each
+geom kind, and whether it travels (the moments where MuJoCo puts them along a ruler,
+the progress bar to the distance covered) or stays put (the moments side by side, the
+readout its Outcome's measure).
 
 World to SVG, stated on the `<svg>` as data attributes for the browser player:
 
@@ -16,9 +20,11 @@ equivalently `svg_x = data-origin-x + data-scale * x`,
 
 Stable ids: the first moment's body is `<g id="hero-body">` with one element per geom,
 `id="hero-geom-<geom name>"`; later moments are ghost copies (`data-frame="<step>"`, no
-ids). The ground and its distance ticks are `<g id="hero-ground">`; the progress bar
-`<rect id="hero-progress">` runs from the start x to the torso x at the end of the
-episode, and `<text id="hero-distance">` reads the distance travelled.
+ids). The ground (the floor plane's height) and, for a robot that travels, its
+distance ticks are `<g id="hero-ground">`; then the progress bar `<rect
+id="hero-progress">` runs from the start x to the travelling body's x at the end of
+the episode, and `<text id="hero-distance">` reads the distance travelled (for a robot
+that stays put it reads the hero episode's measure, and there is no bar).
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common.envs import Robot, robot_for_spec
 from common.formats import kinds
 
 from .svg import attrs, n, shell
@@ -47,6 +54,8 @@ BELOW = 0.32
 """Metres of room under the ground line for tick labels and the progress bar."""
 READOUT_W = 70.0
 """SVG units of room right of the drawing for the distance readout."""
+GAP = 0.12
+"""Metres between two moments laid side by side (a robot that stays put)."""
 
 _CAPSULE, _SPHERE, _CYLINDER = (
     3,
@@ -116,27 +125,21 @@ class _Map:
         return (self.z0 - z) * self.scale
 
 
-PAINT = {
-    "torso": "--z2r-learned",
-    "thigh": "--z2r-accent",
-    "shin": "--z2r-fg",
-    "foot": "--z2r-fg",
-}
-"""Each geom kind's colour: a CSS custom property of the site (light and dark), so the
-body reads on either background; currentColor where the page defines none (geom_style).
-"""
-
-
-def geom_style(poster_id: str, widths: dict[str, float] | None = None) -> str:
+def geom_style(
+    poster_id: str, robot: Robot, widths: dict[str, float] | None = None
+) -> str:
     """The `<style>` a poster's geoms are painted by (scoped to the poster), so each
     geom element carries only its class and geometry: the snapshots poster draws
-    hundreds. `widths` (geom kind -> stroke width) moves the line widths here too."""
+    hundreds. Each geom kind's colour is the robot's (`RobotPage.paint`), a site
+    custom property so the body reads on either background, currentColor where the
+    page defines none. `widths` (geom kind -> stroke width) moves the line widths here
+    too."""
     scope = f"#{poster_id}"
     rules = [
         f"{scope} line.geom{{stroke-linecap:round}}",
         f"{scope} .geom.far{{opacity:.6}}",
     ]
-    for kind, prop in PAINT.items():
+    for kind, prop in robot.page.paint:
         rules.append(
             f"{scope} line.geom-{kind}{{stroke:var({prop},currentColor)}}"
             f"{scope} circle.geom-{kind}{{fill:var({prop},currentColor)}}"
@@ -200,6 +203,36 @@ def _extent(poses) -> tuple[float, float, float]:
     return min(xs), max(xs), max(zs)
 
 
+def ground_z(model) -> float:
+    """World z of the floor: the first plane geom's height (0 where there is none)."""
+    import mujoco
+
+    planes = np.flatnonzero(model.geom_type == int(mujoco.mjtGeom.mjGEOM_PLANE))
+    return float(model.geom_pos[planes[0], 2]) if len(planes) else 0.0
+
+
+def _shifted(geoms: list[dict], dx: float) -> list[dict]:
+    """The same pose moved `dx` metres along world x."""
+    step = np.array([dx, 0.0, 0.0])
+    return [
+        {k: v + step if k in ("pos", "a", "b") else v for k, v in g.items()}
+        for g in geoms
+    ]
+
+
+def slot(poses: list[list[dict]]) -> float:
+    """Metres from one moment to the next when a robot that stays put has its moments
+    laid side by side: the width all `poses` together cover, and a GAP."""
+    lo, hi, _ = _extent(poses)
+    return hi - lo + GAP
+
+
+def side_by_side(poses: list[list[dict]], width: float) -> list[list[dict]]:
+    """Pose k moved `width` metres right of pose k - 1 (the first stays where MuJoCo
+    put it), so the moments read left to right."""
+    return [_shifted(g, k * width) for k, g in enumerate(poses)]
+
+
 def hero_svg(rollout: dict, mjcf_path: Path) -> str:
     """The filmstrip poster for a recorded rollout (format zero2robot-rollout/1)."""
     import mujoco
@@ -209,33 +242,51 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         and int(mujoco.mjtGeom.mjGEOM_SPHERE) == _SPHERE
     )
     assert int(mujoco.mjtGeom.mjGEOM_CYLINDER) == _CYLINDER
+    robot = robot_for_spec(rollout["spec"])
+    travel = robot.page.travel
     model = mujoco.MjModel.from_xml_path(str(mjcf_path))
     data = mujoco.MjData(model)
     steps = rollout["steps"]
     frames = moments(steps)
-    poses = {t: pose_geoms(model, data, rollout["qpos"][t]) for t in frames}
-    start_x, end_x = rollout["torso_x"][0], rollout["torso_x"][-1]
-    distance = end_x - start_x
-
+    posed = [pose_geoms(model, data, rollout["qpos"][t]) for t in frames]
+    if travel:  # each moment labelled over its highest geom
+        poses = dict(zip(frames, posed))
+        label_x = {
+            t: max(g, key=lambda g: g["pos"][2])["pos"][0] for t, g in poses.items()
+        }
+    else:  # each moment labelled over the middle of its slot
+        lo, hi, _ = _extent(posed)
+        width = slot(posed)
+        poses = dict(zip(frames, side_by_side(posed, width)))
+        label_x = {t: (lo + hi) / 2 + k * width for k, t in enumerate(frames)}
+    floor = ground_z(model)
     x_min, x_max, z_max = _extent(list(poses.values()))
-    x_lo, x_hi = (
-        min(x_min, start_x, end_x) - MARGIN,
-        max(x_max, start_x, end_x) + MARGIN,
-    )
+    if travel:
+        start_x, end_x = rollout[travel.trace][0], rollout[travel.trace][-1]
+        x_lo, x_hi = (
+            min(x_min, start_x, end_x) - MARGIN,
+            max(x_max, start_x, end_x) + MARGIN,
+        )
+    else:
+        x_lo, x_hi = x_min - MARGIN, x_max + MARGIN
     z_top = z_max + MARGIN + 0.06  # room for the time labels
     m = _Map(x_lo, z_top)
-    width, height = (x_hi - x_lo) * SCALE + READOUT_W, (z_top + BELOW) * SCALE
+    width = (x_hi - x_lo) * SCALE + READOUT_W
+    height = (z_top - floor + BELOW) * SCALE
 
     widths = line_widths(poses[frames[0]], m)
-    parts = [geom_style("hero-svg", widths), _ground(m, x_lo, x_hi, start_x)]
+    ticks_from = start_x if travel else None
+    parts = [
+        geom_style("hero-svg", robot, widths),
+        _ground(m, x_lo, x_hi, floor, ticks_from),
+    ]
     for t in reversed(frames):  # later ghosts first, so the solid first body is on top
         geoms = poses[t]
         first = t == frames[0]
         # the first body is the player's, every geom by id; the ghosts are background
         body = _draw_body(geoms, m, first, compact=not first)
-        torso = max(geoms, key=lambda g: g["pos"][2])
         label = (
-            f'<text class="frame-label" x="{n(m.x(torso["pos"][0]))}" '
+            f'<text class="frame-label" x="{n(m.x(label_x[t]))}" '
             f'y="{n(m.y(z_top - 0.05))}" '
             f'text-anchor="middle">{t * rollout["spec"]["control_period"]:g} s</text>'
         )
@@ -249,20 +300,32 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
                 f'<g class="hero-frame hero-ghost" data-frame="{t}" '
                 f'opacity="0.45">{body}</g>{label}'
             )
-    parts.append(_progress(m, start_x, end_x, distance))
-
     summary = rollout["summary"]
+    outcome = robot.outcome
+    if travel:
+        distance = end_x - start_x
+        parts.append(_progress(m, floor, start_x, end_x, distance))
+        went = (
+            f"Its {travel.body} travels {format_kind(kinds.METRES, distance)} in "
+            f"{steps:,} control steps"
+        )
+    else:
+        value = format_kind(outcome.kind, summary[outcome.measure])
+        parts.append(_readout(m, floor, x_lo, f"{outcome.noun} {value}"))
+        went = f"Its {outcome.noun} is {value} of {steps:,} control steps"
     ending = (
-        f"falls at step {summary['length']:,}"
+        f" and it falls at step {summary['length']:,}"
         if summary["terminated"]
-        else f"stays up for all {summary['length']:,} steps"
+        else f" and it stays up for all {summary['length']:,} steps"
+        if rollout["spec"].get("terminates", True)
+        else ""
     )
-    times = ", ".join(f"{t * rollout['spec']['control_period']:g}" for t in frames)
+    period = rollout["spec"]["control_period"]
+    times = ", ".join(f"{t * period:g}" for t in frames)
+    laid = "" if travel else ", the moments side by side"
     desc = (
-        f"The quadruped drawn side-on from its recorded joint angles at {times} s. Its "
-        "torso travels "
-        f"{format_kind(kinds.METRES, distance)} in {steps:,} control steps and "
-        f"it {ending}."
+        f"The {robot.page.name} drawn side-on from its recorded joint angles at "
+        f"{times} s{laid}. {went}{ending}."
     )
     data_attrs = {
         "world-x0": repr(float(x_lo)),
@@ -270,20 +333,34 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         "scale": repr(SCALE),
         "origin-x": repr(float(-x_lo * SCALE)),
         "origin-y": repr(float(z_top * SCALE)),
-        "start-x": repr(float(start_x)),
-        "final-distance": repr(float(distance)),
+        **(
+            {
+                "start-x": repr(float(start_x)),
+                "final-distance": repr(float(distance)),
+            }
+            if travel
+            else {}
+        ),
         "steps": steps,
         "frames": ",".join(map(str, frames)),
     }
+    seconds = rollout["spec"]["episode_steps"] * period
     return shell(
         "hero-svg",
         width,
         height,
-        "The hero episode, side-on: the gait over ten seconds",
+        f"The hero episode, side-on: the {robot.page.skill} over "
+        f"{_seconds_in_words(seconds)}",
         desc,
         "\n".join(parts),
         data=data_attrs,
     )
+
+
+def _seconds_in_words(seconds: float) -> str:
+    words = ("zero one two three four five six seven eight nine ten").split()
+    whole = float(seconds).is_integer() and 0 <= seconds <= 10
+    return f"{words[int(seconds)]} seconds" if whole else f"{seconds:g} s"
 
 
 THUMB_ASPECT = 2.4
@@ -299,6 +376,7 @@ def thumbnail_svg(rollout: dict, mjcf_path: Path) -> str:
     names its chapter in words."""
     import mujoco
 
+    robot = robot_for_spec(rollout["spec"])
     model = mujoco.MjModel.from_xml_path(str(mjcf_path))
     data = mujoco.MjData(model)
     t = moments(rollout["steps"])[1]
@@ -306,11 +384,12 @@ def thumbnail_svg(rollout: dict, mjcf_path: Path) -> str:
     x_min, x_max, z_max = _extent([geoms])
     z_top = z_max + MARGIN
     depth = 0.06  # metres under the ground line, for its ticks
-    height = z_top + depth
+    floor = ground_z(model)
+    height = z_top - floor + depth
     width = max(x_max - x_min + 2 * THUMB_AIR, THUMB_ASPECT * height)
     x_lo = (x_min + x_max - width) / 2
     m = _Map(x_lo, z_top)
-    y0 = m.y(0.0)
+    y0 = m.y(floor)
     ticks = "".join(
         f'<line class="tick" x1="{n(m.x(x))}" y1="{n(y0)}" x2="{n(m.x(x))}" '
         f'y2="{n(y0 + 6)}" stroke="currentColor"/>'
@@ -325,25 +404,29 @@ def thumbnail_svg(rollout: dict, mjcf_path: Path) -> str:
         "hero-thumb",
         width * SCALE,
         height * SCALE,
-        "The quadruped mid-stride",
+        robot.page.thumbnail,
         f"The robot side-on at {seconds:g} s of the chapter's hero episode.",
-        geom_style("hero-thumb", line_widths(geoms, m))
+        geom_style("hero-thumb", robot, line_widths(geoms, m))
         + ground
         + _draw_body(geoms, m, False),
     )
 
 
-def _ground(m: _Map, x_lo: float, x_hi: float, start_x: float) -> str:
-    """Ticks every TICK metres, drawn well past both ends of the path: the viewBox clips
-    them on the poster, and the player scrolls this group as its camera follows the
-    torso."""
+def _ground(
+    m: _Map, x_lo: float, x_hi: float, floor: float, start_x: float | None
+) -> str:
+    """The floor at height `floor`, drawn well past both ends of the path: the viewBox
+    clips it on the poster, and the player scrolls this group as its camera follows
+    the body. With `start_x` (a robot that travels), ticks every TICK metres from it."""
     x_lo, x_hi = x_lo - 1.0, x_hi + max(2.0, x_hi - x_lo)
-    y0 = m.y(0.0)
+    y0 = m.y(floor)
     out = [
         f'<line class="ground" x1="{n(m.x(x_lo))}" y1="{n(y0)}" x2="{n(m.x(x_hi))}" '
         f'y2="{n(y0)}" '
         f'stroke="currentColor"/>'
     ]
+    if start_x is None:
+        return f'<g id="hero-ground">{"".join(out)}</g>'
     first = int(np.ceil((x_lo - start_x) / TICK))
     last = int(np.floor((x_hi - start_x) / TICK))
     for k in range(first, last + 1):
@@ -363,8 +446,10 @@ def _ground(m: _Map, x_lo: float, x_hi: float, start_x: float) -> str:
     return f'<g id="hero-ground">{"".join(out)}</g>'
 
 
-def _progress(m: _Map, start_x: float, end_x: float, distance: float) -> str:
-    y = m.y(0.0) + 32
+def _progress(
+    m: _Map, floor: float, start_x: float, end_x: float, distance: float
+) -> str:
+    y = m.y(floor) + 32
     x0, x1 = sorted((m.x(start_x), m.x(end_x)))
     text = escape(format_kind(kinds.METRES, distance))
     return (
@@ -377,7 +462,15 @@ def _progress(m: _Map, start_x: float, end_x: float, distance: float) -> str:
     )
 
 
-# -- the snapshots poster: the gait taking shape, one row per evaluation -----------
+def _readout(m: _Map, floor: float, x_lo: float, text: str) -> str:
+    """The hero episode's measure under the floor, for a robot with no distance."""
+    return (
+        f'<g class="hero-progress-group"><text id="hero-distance" class="distance" '
+        f'x="{n(m.x(x_lo))}" y="{n(m.y(floor) + 38)}">{escape(text)}</text></g>'
+    )
+
+
+# -- the snapshots poster: the skill taking shape, one row per evaluation ----------
 
 SNAPSHOT_TIMES = 4
 """How many fixed times of each episode a snapshot row draws (evenly spaced)."""
@@ -387,16 +480,13 @@ SNAPSHOT_W = 560.0
 """SVG units the widest row's drawing spans."""
 
 
-def _distance(metres: float) -> str:
-    return format_kind(kinds.METRES, metres)
-
-
 @dataclass
 class SnapshotRow:
     step: int
     """The env step the policy was taken at."""
-    distance_mean: float
-    """Held-out mean forward distance at that evaluation (training_curve.csv)."""
+    measure_mean: float
+    """Held-out mean of the robot's Outcome measure at that evaluation
+    (training_curve.csv)."""
     rollout: dict
     """Its recorded episode from the hero start (format zero2robot-rollout/1)."""
 
@@ -411,6 +501,9 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
     model = mujoco.MjModel.from_xml_path(str(mjcf_path))
     data = mujoco.MjData(model)
     spec = rows[0].rollout["spec"]
+    robot = robot_for_spec(spec)
+    outcome, travel = robot.outcome, robot.page.travel
+    value = lambda v: format_kind(outcome.kind, v)  # noqa: E731
     times = moments(spec["episode_steps"], SNAPSHOT_TIMES)
     drawn = []
     for row in rows:
@@ -421,22 +514,29 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
         drawn.append(
             [(t, pose_geoms(model, data, row.rollout["qpos"][t])) for t in shown]
         )
+    if not travel:  # the moments side by side, one slot width for every row
+        width = slot([g for poses in drawn for _, g in poses])
+        drawn = [
+            list(zip([t for t, _ in poses], side_by_side([g for _, g in poses], width)))
+            for poses in drawn
+        ]
     x_min, x_max, z_max = _extent([g for poses in drawn for _, g in poses])
     x_lo, z_top = x_min - MARGIN, z_max + MARGIN
     scale = min(SCALE / 2, SNAPSHOT_W / (x_max + MARGIN - x_lo))
     m = _Map(x_lo, z_top, scale)
-    row_h = (z_top + 0.04) * scale + 14
+    floor = ground_z(model)
+    row_h = (z_top - floor + 0.04) * scale + 14
     period = spec["control_period"]
     listed = ", ".join(f"{t * period:g}" for t in times)
     parts = [
-        geom_style("snapshots-svg", line_widths(drawn[0][0][1], m)),
+        geom_style("snapshots-svg", robot, line_widths(drawn[0][0][1], m)),
         f'<text class="axis-note" x="0" y="12" font-size="11">Each row: the body at '
         f"{listed} s of its held-out episode from the hero start (first solid), near "
         "legs, one x scale for all rows.</text>",
     ]
     ghost = ' opacity="0.45"'
     for k, (row, poses) in enumerate(zip(rows, drawn)):
-        ground = m.y(0.0)
+        ground = m.y(floor)
         bodies = "".join(
             f'<g class="snapshot-moment" data-time="{t}"{ghost if i else ""}>'
             f"{_draw_body(geoms, m, False, compact=True)}</g>"
@@ -446,9 +546,9 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
         end = (
             f"falls at {summary['length'] * period:g} s"
             if summary["terminated"]
-            else f"hero start {_distance(summary['forward_distance'])}"
+            else f"hero start {value(summary[outcome.measure])}"
         )
-        mean = escape(_distance(row.distance_mean))
+        mean = escape(value(row.measure_mean))
         parts.append(
             f'<g class="snapshot-row" data-step="{row.step}" '
             f'transform="translate(0 {n(24 + k * row_h)})">'
@@ -466,7 +566,7 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
     height = 24 + len(rows) * row_h
     first, last = rows[0], rows[-1]
     each = "; ".join(
-        f"step {r.step:,}, held-out mean {_distance(r.distance_mean)}" for r in rows
+        f"step {r.step:,}, held-out mean {value(r.measure_mean)}" for r in rows
     )
     desc = (
         f"{len(rows)} rows, one per evaluation from step {first.step:,} to step "
@@ -476,7 +576,7 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
         "snapshots-svg",
         ROW_LABEL_W + SNAPSHOT_W,
         height,
-        "The gait taking shape: the policy at each evaluation, side-on",
+        f"The {robot.page.skill} taking shape: the policy at each evaluation, side-on",
         desc,
         "\n".join(parts),
     )

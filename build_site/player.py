@@ -364,7 +364,8 @@ def _snapshots_poster(
     any."""
     if not snapshots:
         return ""
-    means = {row["step"]: row.get("forward_distance_mean") for row in curve or []}
+    column = f"{robot_for_spec(rollout['spec']).outcome.measure}_mean"
+    means = {row["step"]: row.get(column) for row in curve or []}
     rows = []
     for step, episode in [
         *((s.step, s.rollout) for s in snapshots),
@@ -373,8 +374,7 @@ def _snapshots_poster(
         if means.get(step) is None:
             raise PlayerDataError(
                 curve_path,
-                f"no forward_distance_mean at step {step}, the "
-                "snapshot poster's distance for that row",
+                f"no {column} at step {step}, the snapshot poster's mean for that row",
             )
         rows.append(hero.SnapshotRow(step, means[step], episode))
     return hero.snapshots_svg(rows, mjcf_path)

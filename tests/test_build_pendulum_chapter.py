@@ -1,7 +1,8 @@
 """A chapter whose robot is the pendulum builds into a page with no change to the
 builder: a course made here from three tiny real sac.py runs (the reference and two
 more seeds) builds --strict, and its posters, tables and prose read the pendulum's
-Outcome (time upright, in seconds) and its own baselines (zero, random, swing_up)."""
+Outcome (time upright, in seconds), its own baselines (zero, random, swing_up) and its
+page data (a filmstrip of moments side by side, the pole's colours)."""
 
 from __future__ import annotations
 
@@ -63,6 +64,8 @@ objectives:
 The learned policy keeps the pole up for {{ reference_run.final.upright_time.mean }} on
 average; the energy pump manages
 {{ reference_run.baselines.swing_up.upright_time.mean }}.
+
+::: figure hero
 
 ::: figure training-curve
 
@@ -173,3 +176,28 @@ def test_the_tables_name_the_measure_and_the_pendulums_rows(dom, run):
     body = tables[0].text()
     assert all(name in body for name in ("zero", "random", "swing_up", "learned"))
     assert "angular_velocity" in tables[2].text()
+
+
+def test_the_filmstrip_lays_the_pendulums_moments_side_by_side(dom, course):
+    svg = by_id(dom, "hero-svg")
+    rollout = json.loads(
+        (course / "policies" / CHAPTER / "hero_rollout.json").read_text()
+    )
+    assert {e.attrs.get("id") for e in by_id(dom, "hero-body").iter()} >= {
+        "hero-geom-pole",
+        "hero-geom-mount",
+    }
+    labels = with_class(svg, "frame-label")
+    xs = sorted(float(t.attrs["x"]) for t in labels)
+    assert len(xs) == 6 and min(b - a for a, b in zip(xs, xs[1:])) > 100
+    assert by_id(svg, "hero-distance").text() == (
+        f"time upright {seconds(rollout['summary']['upright_time'])}"
+    )
+    assert not [e for e in svg.iter() if e.attrs.get("id") == "hero-progress"]
+    assert "geom-pole{stroke:var(--z2r-learned" in next(svg.iter("style")).text()
+
+
+def test_the_front_page_card_draws_the_pendulum(built):
+    home = parse_html((built / "index.html").read_text(encoding="utf-8"))
+    titles = [t.text() for t in home.iter("title")]
+    assert "The pendulum mid-swing" in titles, titles

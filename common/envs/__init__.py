@@ -30,9 +30,31 @@ class Baseline:
 
 
 @dataclass(frozen=True)
+class Travel:
+    """How far a robot goes: a body that moves along world x, recorded per state."""
+
+    trace: str
+    """The rollout's per-state trace of that body's x (one of the Robot's traces)."""
+    body: str
+    """The body's name, in words ("torso")."""
+
+
+@dataclass(frozen=True)
 class RobotPage:
     """What the site shows of a robot that its env spec does not say."""
 
+    name: str
+    """The robot in a word, for captions ("quadruped")."""
+    paint: tuple[tuple[str, str], ...]
+    """(geom kind, site colour) pairs: the kind is a geom's name after its last `_`
+    (`FL_thigh` -> `thigh`), the colour a --z2r- custom property (light and dark)."""
+    thumbnail: str
+    """The front page card's picture, in words ("The quadruped mid-stride")."""
+    travel: Travel | None
+    """What its filmstrip follows along the ground (the poses where MuJoCo puts them,
+    a ruler, a progress bar to the distance covered); None for a robot that stays
+    put, whose moments the filmstrip lays side by side and whose readout is its
+    Outcome's measure."""
     baselines: tuple[Baseline, ...]
     """Every baseline, in the order the baselines poster and table list them (the
     learned policy comes last). The one named `scripted`, if any, is painted in the
@@ -84,6 +106,15 @@ ROBOTS = (
             "forward distance",
         ),
         RobotPage(
+            "quadruped",
+            (
+                ("torso", "--z2r-learned"),
+                ("thigh", "--z2r-accent"),
+                ("shin", "--z2r-fg"),
+                ("foot", "--z2r-fg"),
+            ),
+            "The quadruped mid-stride",
+            Travel("torso_x", "torso"),
             (
                 Baseline("random", "random actions"),
                 Baseline("stand", "just standing", "just stand"),
@@ -109,6 +140,10 @@ ROBOTS = (
             "time upright",
         ),
         RobotPage(
+            "pendulum",
+            (("pole", "--z2r-learned"), ("mount", "--z2r-fg")),
+            "The pendulum mid-swing",
+            None,
             (
                 Baseline("zero", "no torque", "no torque"),
                 Baseline("random", "random torques"),
