@@ -112,6 +112,12 @@ def poster(name: str, artifacts: Artifacts, mjcf: Path, cache: FigureCache) -> s
     if name == "gait-phases":
         from .posters import gait_svg
 
+        if "feet" not in artifacts.spec:
+            raise ValueError(
+                f"the {artifacts.robot.page.name} has no feet (its env spec names "
+                "none), so there is no gait to draw"
+            )
+
         return cache.get(
             name,
             [artifacts.inputs[ROLLOUT]],

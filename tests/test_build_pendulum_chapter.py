@@ -201,3 +201,18 @@ def test_the_front_page_card_draws_the_pendulum(built):
     home = parse_html((built / "index.html").read_text(encoding="utf-8"))
     titles = [t.text() for t in home.iter("title")]
     assert "The pendulum mid-swing" in titles, titles
+
+
+def test_a_gait_poster_for_a_robot_without_feet_is_one_clear_error(course, tmp_path):
+    copy = tmp_path / "course"
+    shutil.copytree(course, copy, symlinks=True, ignore=shutil.ignore_patterns("site"))
+    md = copy / "chapters" / CHAPTER / "chapter.md"
+    md.write_text(md.read_text() + "\n::: figure gait-phases\n")
+    diags = write.check(copy)
+    assert [(d.code, d.message) for d in diags.errors()] == [
+        (
+            "artifact-malformed",
+            "cannot draw the gait-phases poster: the pendulum has no feet (its env "
+            "spec names none), so there is no gait to draw",
+        )
+    ]
