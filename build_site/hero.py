@@ -267,8 +267,8 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
             min(x_min, start_x, end_x) - MARGIN,
             max(x_max, start_x, end_x) + MARGIN,
         )
-    else:
-        x_lo, x_hi = x_min - MARGIN, x_max + MARGIN
+    else:  # every slot whole, so each label sits over the middle of its moment
+        x_lo, x_hi = lo - MARGIN, lo + len(frames) * width - GAP + MARGIN
     z_top = z_max + MARGIN + 0.06  # room for the time labels
     m = _Map(x_lo, z_top)
     width = (x_hi - x_lo) * SCALE + READOUT_W
@@ -409,6 +409,7 @@ def thumbnail_svg(rollout: dict, mjcf_path: Path) -> str:
         geom_style("hero-thumb", robot, line_widths(geoms, m))
         + ground
         + _draw_body(geoms, m, False),
+        smallest_text=None,  # no text: the card's picture fits any card
     )
 
 

@@ -43,24 +43,28 @@ def shell(
     desc: str,
     body: str,
     data: dict | None = None,
-    smallest_text: float = SMALLEST_TEXT,
+    smallest_text: float | None = SMALLEST_TEXT,
     widest: float | None = None,
 ) -> str:
     """The `<svg>` element around a poster's drawing, with its accessible title and
     description. `smallest_text`: the poster's smallest font size in SVG units; the
     poster never renders narrower than makes that READABLE_PX, so on a narrow screen it
-    keeps its size and its figure scrolls sideways instead. `widest`: at most this many
-    CSS px per SVG unit, for a poster laid out for a phone."""
-    style = f"min-width:{n(width * READABLE_PX / smallest_text)}px" + (
-        f";max-width:{n(width * widest)}px" if widest else ""
-    )
+    keeps its size and its figure scrolls sideways instead (None: a picture without
+    text, which may shrink to any box). `widest`: at most this many CSS px per SVG
+    unit, for a poster laid out for a phone."""
+    sizes = []
+    if smallest_text is not None:
+        sizes.append(f"min-width:{n(width * READABLE_PX / smallest_text)}px")
+    if widest:
+        sizes.append(f"max-width:{n(width * widest)}px")
+    style = f'style="{";".join(sizes)}" ' if sizes else ""
     data_attrs = " ".join(
         f'data-{k}="{escape(str(v), quote=True)}"' for k, v in (data or {}).items()
     )
     return (
         f'<svg xmlns="http://www.w3.org/2000/svg" id="{poster_id}" class="poster-svg" '
         f'viewBox="0 0 {n(width)} {n(height)}" role="img" '
-        f'style="{style}" '
+        f"{style}"
         f'aria-labelledby="{poster_id}-title '
         f'{poster_id}-desc"{" " + data_attrs if data_attrs else ""}>'
         f'<title id="{poster_id}-title">{escape(title)}</title>'

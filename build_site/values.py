@@ -83,6 +83,7 @@ FORMATS: dict[str, tuple[str, Callable]] = {
     ),
     k.MULTIPLE: ("a multiple of the nominal value: ×1.3", lambda v: f"×{float(v):g}"),
     k.SECONDS: ("seconds, as measured: 0.02 s", lambda v: f"{float(v):,g} s"),
+    k.DURATION: ("seconds, 2 decimals: 7.35 s", lambda v: f"{float(v):,.2f} s"),
     k.MINUTES: ("minutes, 1 decimal: 4.1 min", lambda v: f"{float(v):.1f} min"),
     k.RETURN: ("1 decimal: 179.1", lambda v: f"{float(v):,.1f}"),
     k.RADIANS: ("radians: 0.5 rad", lambda v: f"{float(v):g} rad"),

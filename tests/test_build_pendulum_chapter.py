@@ -90,9 +90,9 @@ def _sac(out: Path, *extra: str) -> None:
     )
 
 
-@pytest.fixture(scope="module")
-def course(tmp_path_factory) -> Path:
-    root = tmp_path_factory.mktemp("pendulum") / "course"
+def make_course(root: Path) -> Path:
+    """The pendulum course at `root`: its chapter, and its artifacts from three tiny
+    sac.py runs (about 30 s on two cores)."""
     chapter = root / "chapters" / CHAPTER
     chapter.mkdir(parents=True)
     (root / "common").symlink_to(REPO / "common")
@@ -105,6 +105,11 @@ def course(tmp_path_factory) -> Path:
     for seed in SEEDS:
         _sac(out / "seeds" / f"seed{seed}", "--seed", str(seed))
     return root
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory) -> Path:
+    return make_course(tmp_path_factory.mktemp("pendulum") / "course")
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +131,7 @@ def dom(built):
 
 
 def seconds(value: float) -> str:
-    return format_kind(kinds.SECONDS, value)
+    return format_kind(kinds.DURATION, value)
 
 
 def by_id(dom, id_: str):
@@ -190,6 +195,8 @@ def test_the_filmstrip_lays_the_pendulums_moments_side_by_side(dom, course):
     labels = with_class(svg, "frame-label")
     xs = sorted(float(t.attrs["x"]) for t in labels)
     assert len(xs) == 6 and min(b - a for a, b in zip(xs, xs[1:])) > 100
+    view_width = float(svg.attrs["viewbox"].split()[2])  # html.parser lowercases
+    assert 0 < xs[0] and xs[-1] < view_width  # every moment's label in the picture
     assert by_id(svg, "hero-distance").text() == (
         f"time upright {seconds(rollout['summary']['upright_time'])}"
     )

@@ -136,7 +136,7 @@ ROBOTS = (
             "upright",
             5.0,
             "balances",
-            kinds.SECONDS,
+            kinds.DURATION,
             "time upright",
         ),
         RobotPage(

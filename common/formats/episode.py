@@ -25,7 +25,7 @@ SUMMARY_KINDS = {
     "seed": k.ID,
     "forward_distance": k.METRES,
     "mean_forward_velocity": k.METRES_PER_SECOND,
-    "upright_time": k.SECONDS,
+    "upright_time": k.DURATION,
     "final_angle": k.RADIANS,
     "episode_return": k.RETURN,
     "length": k.LENGTH,
@@ -39,7 +39,7 @@ AGGREGATE_KINDS = {
     "stays_up_frac": k.SHARE,
     "length_mean": k.LENGTH,
     "forward_distance": k.statistics(k.METRES),
-    "upright_time": k.statistics(k.SECONDS),
+    "upright_time": k.statistics(k.DURATION),
     "episode_return": k.statistics(k.RETURN),
     "per_start": [SUMMARY_KINDS],
 }

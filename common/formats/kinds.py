@@ -33,6 +33,8 @@ MULTIPLE = "multiple"
 """A multiple of a nominal value: ×1.3."""
 SECONDS = "seconds"
 """A duration or period, as measured: 0.02 s."""
+DURATION = "duration"
+"""Time within an episode, 2 decimals: 7.35 s."""
 MINUTES = "minutes"
 """A duration, 1 decimal: 11.9 min."""
 RETURN = "return"
@@ -58,6 +60,7 @@ KINDS = (
     TOLERANCE,
     MULTIPLE,
     SECONDS,
+    DURATION,
     MINUTES,
     RETURN,
     RADIANS,
