@@ -317,7 +317,7 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         f" and it falls at step {summary['length']:,}"
         if summary["terminated"]
         else f" and it stays up for all {summary['length']:,} steps"
-        if rollout["spec"].get("terminates", True)
+        if rollout["spec"].get("terminates", True)  # a spec says when nothing ends it
         else ""
     )
     period = rollout["spec"]["control_period"]
@@ -358,6 +358,8 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
 
 
 def _seconds_in_words(seconds: float) -> str:
+    """ "ten seconds" for a title (up to ten in words, as prose writes them), else
+    "12.5 s"."""
     words = ("zero one two three four five six seven eight nine ten").split()
     whole = float(seconds).is_integer() and 0 <= seconds <= 10
     return f"{words[int(seconds)]} seconds" if whole else f"{seconds:g} s"
