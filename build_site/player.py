@@ -27,6 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from common.envs import robot_for_spec
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 
@@ -63,7 +64,12 @@ def _check_rollout(
 ) -> None:
     """The rollout's one validator (common/formats/rollout.py), plus what only the
     player needs: that it was recorded under the env the live player builds."""
-    problems = rollout_format.validate(rollout, model.nq, model.nv)
+    try:
+        problems = robot_for_spec(rollout.get("spec")).rollout_problems(
+            rollout, model.nq, model.nv
+        )
+    except ValueError as e:
+        problems = [f"spec: {e}"]
     if problems:
         raise PlayerDataError(path, problems[0])
     if rollout["spec"] != spec:
@@ -358,7 +364,8 @@ def _snapshots_poster(
     any."""
     if not snapshots:
         return ""
-    means = {row["step"]: row.get("forward_distance_mean") for row in curve or []}
+    column = f"{robot_for_spec(rollout['spec']).outcome.measure}_mean"
+    means = {row["step"]: row.get(column) for row in curve or []}
     rows = []
     for step, episode in [
         *((s.step, s.rollout) for s in snapshots),
@@ -367,8 +374,7 @@ def _snapshots_poster(
         if means.get(step) is None:
             raise PlayerDataError(
                 curve_path,
-                f"no forward_distance_mean at step {step}, the "
-                "snapshot poster's distance for that row",
+                f"no {column} at step {step}, the snapshot poster's mean for that row",
             )
         rows.append(hero.SnapshotRow(step, means[step], episode))
     return hero.snapshots_svg(rows, mjcf_path)
