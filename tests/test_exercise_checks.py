@@ -18,6 +18,9 @@ sys.path.insert(0, str(EXERCISES))
 
 import measure  # noqa: E402
 
+from common import exercise_runs  # noqa: E402
+from tools import sweep  # noqa: E402
+
 
 def results_bytes() -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(measure.RESULTS.glob("*.json"))}
@@ -28,7 +31,7 @@ def finished_reader_runs(root: Path, name: str = "ex1") -> list[Path]:
     run's files (every sha256 its record lists holds), its record's flags set to what
     the sweep file's Run gives each seed (walk.py's own parser)."""
     runs = measure.sweep_runs(name, root)
-    configs = measure.check_flags(runs)
+    configs = sweep.check_flags(runs)
     folders = []
     for run in runs:
         shutil.copytree(
@@ -50,7 +53,7 @@ def test_check_judges_the_runs_the_run_command_wrote(tmp_path, monkeypatch):
     def no_training(*args, **kwargs):
         raise AssertionError("the check trained instead of judging the reader's runs")
 
-    monkeypatch.setattr(measure, "run_sweep", no_training)
+    monkeypatch.setattr(exercise_runs, "run_sweep", no_training)
     records = measure.finished_runs("ex1", tmp_path)
     data = measure.measure("ex1", records)
     assert [Path(r["run_record"]) for r in data["arms"]["full"]] == folders
@@ -66,7 +69,7 @@ def test_check_names_the_missing_runs_and_the_command_that_makes_them(tmp_path):
     folders = finished_reader_runs(tmp_path)
     shutil.rmtree(folders[1])
     (folders[2] / "training_curve.csv").write_text("changed\n", encoding="utf-8")
-    with pytest.raises(measure.NoRuns) as e:
+    with pytest.raises(exercise_runs.NoRuns) as e:
         measure.finished_runs("ex1", tmp_path)
     lines = str(e.value).splitlines()
     assert lines[0] == f"{folders[1]}: no finished run there"
@@ -80,12 +83,12 @@ def test_check_refuses_runs_made_with_other_flags(tmp_path):
     record = json.loads(path.read_text(encoding="utf-8"))
     record["args"]["total_steps"] = 60000
     path.write_text(json.dumps(record), encoding="utf-8")
-    with pytest.raises(measure.NoRuns, match="a finished run with other flags"):
+    with pytest.raises(exercise_runs.NoRuns, match="a finished run with other flags"):
         measure.finished_runs("ex1", tmp_path)
 
 
 @pytest.mark.skipif(
-    (measure.READER_RUNS / "ex1").exists(),
+    (exercise_runs.READER_RUNS / "ex1").exists(),
     reason="this checkout holds a reader's runs/ex1: the check would judge them",
 )
 def test_the_check_command_without_runs_fails_at_once_and_writes_nothing(tmp_path):
@@ -103,6 +106,6 @@ def test_the_check_command_without_runs_fails_at_once_and_writes_nothing(tmp_pat
     assert "During handling" not in proc.stdout
     assert "python tools/sweep.py sweeps/ex1.yaml" in proc.stdout
     # nothing trained: neither the reader's folder nor the author's appeared
-    assert not (measure.READER_RUNS / "ex1").exists()
+    assert not (exercise_runs.READER_RUNS / "ex1").exists()
     assert (measure.AUTHOR_RUNS / "ex1").exists() == author_runs
     assert results_bytes() == before

@@ -3,11 +3,11 @@
     python tools/sweep.py sweeps/ex1.yaml                     # the Run: runs/ex1/
     pytest chapters/ch2.5_walk/exercises/checks.py -k ex1 -s  # the Check: judges them
 
-The check reads `runs/<id>/` (measure.READER_RUNS), says which folders it read, and
-trains nothing: a run that is missing, unfinished or made with other flags than the
-sweep file's fails the check with the command that makes it. It never writes the
-course's files; recording the chapter's results/<id>.json is the author's step,
-record.py.
+The check reads `runs/<id>/` (READER_RUNS in common/exercise_runs.py), says which
+folders it read, and trains nothing: a run that is missing, unfinished or made with
+other flags than the sweep file's fails the check with the command that makes it. It
+never writes the course's files; recording the chapter's results/<id>.json is the
+author's step, record.py.
 
 The normal test suite never collects these (its testpaths are tests/). With
 ZERO2ROBOT_EXERCISE_SMOKE=1 they train the same sweep on a tiny budget in a temporary
@@ -25,15 +25,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from measure import (  # noqa: E402
-    NoRuns,
-    describe,
-    finished_runs,
-    measure,
-    shown,
-    train,
-    walks,
-)
+from measure import describe, finished_runs, measure, train, walks  # noqa: E402
+
+from common.exercise_runs import NoRuns, shown  # noqa: E402
 
 SMOKE = os.environ.get("ZERO2ROBOT_EXERCISE_SMOKE") == "1"
 

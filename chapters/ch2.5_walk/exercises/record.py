@@ -18,14 +18,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from measure import (  # noqa: E402
-    AUTHOR_RUNS,
-    describe,
-    measure,
-    shown,
-    train,
-    write_results,
-)
+from measure import AUTHOR_RUNS, describe, measure, train, write_results  # noqa: E402
+
+from common.exercise_runs import shown  # noqa: E402
 
 EXERCISES = ("ex1", "ex2")
 
