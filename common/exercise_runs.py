@@ -18,6 +18,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+from scipy import stats
+
 from common.atomic import atomic_write_text
 from common.formats.exercise import FORMAT
 from common.run_output import cpu_ticks, steal_share
@@ -139,6 +142,26 @@ def pooled(runs: list[dict], measures: tuple[str, ...]) -> dict:
     """One Aggregate over every held-out start of every seed's final policy."""
     starts = [s for run in runs for s in run["final"]["per_start"]]
     return aggregate(starts, measures)
+
+
+def mean_gap(a, b) -> dict:
+    """The difference of two arms' means over their pooled episodes, with a 95%
+    percentile-bootstrap interval (fixed random state, so the same episodes give the
+    same numbers). It treats every start as independent; the seeds are the real sample
+    size, so a page reads it as a trend."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    gap = stats.bootstrap(
+        (a, b),
+        lambda x, y, axis=-1: x.mean(axis) - y.mean(axis),
+        n_resamples=2000,
+        method="percentile",
+        rng=np.random.default_rng(0),
+    )
+    return {
+        "mean": float(a.mean() - b.mean()),
+        "low": float(gap.confidence_interval.low),
+        "high": float(gap.confidence_interval.high),
+    }
 
 
 def write_results(path: Path, data: dict, cost: dict) -> Path:

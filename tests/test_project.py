@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 CHAPTER = REPO / "chapters" / "ch2.5_walk"
 
@@ -25,14 +27,24 @@ def test_ci_runs_the_readme_test_command():
     assert test in (REPO / ".ci" / "run").read_text(encoding="utf-8").splitlines()
 
 
-def test_exercise_checks_run_end_to_end_on_a_smoke_budget(tmp_path):
+@pytest.mark.parametrize(
+    "chapter, passed, printed",
+    [
+        (CHAPTER, "2 passed", ("ex1: smoke budget", "blind_velocity")),
+        (REPO / "chapters" / "ch2.2_sac", "1 passed", ("tuned - fixed:",)),
+    ],
+    ids=["ch2.5", "ch2.2"],
+)
+def test_exercise_checks_run_end_to_end_on_a_smoke_budget(
+    tmp_path, chapter, passed, printed
+):
     env = {**os.environ, "ZERO2ROBOT_EXERCISE_SMOKE": "1"}
     proc = subprocess.run(
         [
             sys.executable,
             "-m",
             "pytest",
-            str(CHAPTER / "exercises" / "checks.py"),
+            str(chapter / "exercises" / "checks.py"),
             "-q",
             "-s",
             "-p",
@@ -47,8 +59,8 @@ def test_exercise_checks_run_end_to_end_on_a_smoke_budget(tmp_path):
         timeout=600,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "2 passed" in proc.stdout
-    assert "ex1: smoke budget" in proc.stdout and "blind_velocity" in proc.stdout
+    assert passed in proc.stdout
+    assert all(text in proc.stdout for text in printed), proc.stdout
 
 
 def test_readme_baselines_table_is_what_the_command_prints():

@@ -16,9 +16,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
-from scipy import stats
-
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
@@ -81,21 +78,10 @@ def measure(name: str, records: list[dict]) -> dict:
         data["seeds_walking"] = sum(walks(r) for r in by_arm["full"])
     if name == "ex2":
         full, blind = (
-            np.array([s["forward_distance"] for s in data["pooled"][k]["per_start"]])
+            [s["forward_distance"] for s in data["pooled"][k]["per_start"]]
             for k in ("full", "blind_velocity")
         )
-        gap = stats.bootstrap(
-            (full, blind),
-            lambda a, b, axis=-1: a.mean(axis) - b.mean(axis),
-            n_resamples=2000,
-            method="percentile",
-            rng=np.random.default_rng(0),
-        )
-        data["distance_gap"] = {
-            "mean": float(full.mean() - blind.mean()),
-            "low": float(gap.confidence_interval.low),
-            "high": float(gap.confidence_interval.high),
-        }
+        data["distance_gap"] = exercise_runs.mean_gap(full, blind)
     return data
 
 
