@@ -18,6 +18,8 @@ KINDS = {
     "seeds_walking": k.COUNT,
     "pooled": {k.ANY_KEY: AGGREGATE_KINDS},
     "distance_gap": k.statistics(k.METRES),
+    "seeds_balancing": {k.ANY_KEY: k.COUNT},
+    "upright_gap": k.statistics(k.SECONDS),
     "minutes": k.MINUTES,
 }
 """The kind of every number of a result (common/formats/kinds.py)."""
