@@ -19,7 +19,7 @@ KINDS = {
     "pooled": {k.ANY_KEY: AGGREGATE_KINDS},
     "distance_gap": k.statistics(k.METRES),
     "seeds_balancing": {k.ANY_KEY: k.COUNT},
-    "upright_gap": k.statistics(k.SECONDS),
+    "upright_gap": k.statistics(k.DURATION),
     "minutes": k.MINUTES,
 }
 """The kind of every number of a result (common/formats/kinds.py)."""
