@@ -300,19 +300,19 @@ def test_numbers_and_integers(value, number, integer):
         (
             "spec.feet",
             "FL",
-            "spec must be the env spec (observation, feet, mjcf, "
+            "spec must be the env spec (observation, mjcf, "
             "control_period, act_dim, obs_dim, ...)",
         ),
         (
             "spec.act_dim",
             8.0,
-            "spec must be the env spec (observation, feet, mjcf, "
+            "spec must be the env spec (observation, mjcf, "
             "control_period, act_dim, obs_dim, ...)",
         ),
         (
             "spec.obs_dim",
             DELETE,
-            "spec must be the env spec (observation, feet, "
+            "spec must be the env spec (observation, "
             "mjcf, control_period, act_dim, obs_dim, ...)",
         ),
         ("steps", 0, "steps must be a positive integer, got 0"),
@@ -358,11 +358,15 @@ def test_one_wrong_field_of_the_rollout_is_one_problem(rollout, path, value, pro
     assert rollout_format.validate(bad, MODEL.nq, MODEL.nv) == [problem]
 
 
+QUADRUPED_STATES = (*rollout_format.STATE_FIELDS, "torso_x")
+"""A quadruped rollout's per-state fields: every robot's, and its trace torso_x."""
+
+
 @pytest.mark.parametrize("field", ["qpos", "torso_x", "action", "foot_contact"])
 def test_a_field_with_the_wrong_row_count_names_both_counts(rollout, field):
     bad = copy.deepcopy(rollout)
     bad[field] = bad[field][:-1]
-    count = 501 if field in rollout_format.STATE_FIELDS else 500
+    count = 501 if field in QUADRUPED_STATES else 500
     assert rollout_format.validate(bad, MODEL.nq, MODEL.nv) == [
         f"{field} must have {count} rows for 500 steps, has {count - 1}"
     ]
@@ -533,9 +537,9 @@ def test_each_bad_part_of_an_aggregate_is_reported(run):
 
 def test_the_rollouts_edges_and_every_bad_field_are_reported(rollout):
     one = {k: v for k, v in rollout.items()}
-    for field in rollout_format.STATE_FIELDS:
+    for field in QUADRUPED_STATES:
         one[field] = rollout[field][:2]
-    for field in rollout_format.STEP_FIELDS:
+    for field in (*rollout_format.STEP_FIELDS, "foot_contact"):
         one[field] = rollout[field][:1]
     one["steps"] = 1
     assert rollout_format.validate(one, MODEL.nq, MODEL.nv) == []

@@ -137,8 +137,8 @@ def test_actions_outside_the_box_are_recorded_as_the_env_applied_them():
 def test_the_summary_has_the_artifact_format_keys(trot_rollout):
     from common.formats import episode
 
-    keys = {*episode.SUMMARY_KEYS, *episode.MEASURES, *episode.SUMMARY_KINDS}
-    assert keys <= set(trot_rollout["summary"])  # what a page may show, by kind
+    keys = {*episode.SUMMARY_KEYS, *episode.MEASURES, "mean_forward_velocity"}
+    assert keys <= set(trot_rollout["summary"])  # docs/artifacts.md's summary
     assert episode.summary_problems("summary", trot_rollout["summary"]) == []
 
 
