@@ -8,12 +8,13 @@ body the side-view pose (x, z, pitch), rounded to integers of millimetres and
 milliradians to stay small.
 
 Everything the page loads later rides in a classic data script (`data_script`), because
-pages opened from file:// can neither fetch nor import: the env data (spec and MJCF) and
-one script per policy (its ONNX and initial state) under `live/`, loaded when the reader
-presses Live; one playback script per training snapshot under `snapshots/`, loaded when
-its curve point is chosen. `player_context` returns them as `player_assets` for the
-builder to write into `site/assets/`, beside the player's own files that `assets()`
-lists. Nothing here writes to disk, so `check` writes nothing.
+pages opened from file:// can neither fetch nor import: the env data (spec, MJCF and
+the robot's live rules) and one script per policy (its ONNX and initial state) under
+`live/`, loaded when the reader presses Live; one playback script per training
+snapshot under `snapshots/`, loaded when its curve point is chosen. `player_context`
+returns them as `player_assets` for the builder to write into `site/assets/`, beside
+the player's own files that `assets()` lists. Nothing here writes to disk, so `check`
+writes nothing.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import mujoco
@@ -168,6 +169,14 @@ def _asset(assets: dict, folder: str, key: str, payload: dict) -> dict:
     return {"path": path, "key": key, "bytes": len(script)}
 
 
+def env_payload(spec: dict, mjcf_text: str) -> dict:
+    """What Live needs of the env: its spec, its MJCF, and its robot's live rules
+    (common/envs `Live`), which name the action, reset, ending and trace rules
+    static/player-sim.js runs it by."""
+    live = asdict(robot_for_spec(spec).page.live)
+    return {"spec": spec, "mjcf": mjcf_text, "live": live}
+
+
 def policy_payload(onnx_bytes: bytes, rollout: dict, step: int | None) -> dict:
     """What Live needs of one policy: its ONNX bytes, the env step it was taken at, and
     the exact state after reset of its recorded episode (live play from the recorded
@@ -273,9 +282,7 @@ def player_context(
 
     chapter = chapter_dir.name
     assets: dict[str, bytes] = {}
-    env_data = _asset(
-        assets, "live", f"{chapter}/env", {"spec": spec, "mjcf": mjcf_text}
-    )
+    env_data = _asset(assets, "live", f"{chapter}/env", env_payload(spec, mjcf_text))
     final = {
         "step": total_steps,
         "policy": _asset(

@@ -1,10 +1,13 @@
-/* Live play's env: common/envs/quadruped/env.py's QuadrupedEnv, in the page.
+/* Live play's env: the chapter robot's env (common/envs/<robot>/env.py), in the page.
  *
  * Loaded only when the reader presses Live (player.js injects it as a classic script,
- * so it also loads from file://). Everything the loop needs comes from the env spec the
- * builder ships (build_site/player.py): the observation blocks by name, the action
- * scale, the fall rule, the unstable warnings, the shove; nothing is restated here
- * except the formulas env.py computes, each named after the spec's block it fills.
+ * so it also loads from file://). Everything the loop needs comes from the env data the
+ * builder ships (build_site/player.py): the env spec (the observation blocks by name,
+ * the action scale, the fall rule, the unstable warnings, the shove) and the robot's
+ * live rules (common/envs/__init__.py `Live`: how an action, a reset, an ending and the
+ * per-step trace are computed, each a named rule below). Nothing is restated here
+ * except the formulas the envs compute, each named after the spec's block or the rule
+ * it implements.
  *
  * Registers window.Z2RLive.LiveSim. A LiveSim holds MuJoCo's model and data (MuJoCo's
  * own wasm build, @mujoco/mujoco) and one policy at a time (an onnxruntime-web session and the recorded state after
@@ -64,16 +67,130 @@
       for (var j = 0; j < 3; j++) out[offset + j] = qvel[sim.rootDof + j];
       return 3;
     },
+    // PendulumEnv.observe: cos, sin of the (unwrapped) hinge angle, its velocity
+    angle_cos: function (sim, qpos, qvel, out, offset) {
+      out[offset] = Math.cos(qpos[sim.qposAdr[0]]);
+      return 1;
+    },
+    angle_sin: function (sim, qpos, qvel, out, offset) {
+      out[offset] = Math.sin(qpos[sim.qposAdr[0]]);
+      return 1;
+    },
+    angular_velocity: function (sim, qpos, qvel, out, offset) {
+      out[offset] = qvel[sim.dofAdr[0]];
+      return 1;
+    },
   };
 
-  /* runtimes: {mujoco, ort, env: {spec, mjcf}} from player-runtimes.js; bodyNames: the
-   * bodies the viewer draws, in its order. Call usePolicy before stepping. */
+  function clip(spec, a) {
+    return Math.min(spec.action_high, Math.max(spec.action_low, a));
+  }
+
+  /* Live.action: what ctrl holds after reset, and how an action becomes ctrl. */
+  var ACTIONS = {
+    // QuadrupedEnv: position servos, targets around the default pose
+    servo_targets: {
+      atReset: function (sim, ctrl) {
+        for (var i = 0; i < sim.ctrlIdx.length; i++)
+          ctrl[sim.ctrlIdx[i]] = sim.spec.default_pose[i];
+      },
+      apply: function (sim, ctrl, action) {
+        var spec = sim.spec;
+        for (var i = 0; i < sim.ctrlIdx.length; i++)
+          ctrl[sim.ctrlIdx[i]] =
+            spec.default_pose[i] + spec.action_scale * clip(spec, action[i]);
+      },
+    },
+    // PendulumEnv: the motor's ctrl is the clipped action (mj_resetData zeroes it)
+    torque: {
+      atReset: function () {},
+      apply: function (sim, ctrl, action) {
+        for (var i = 0; i < sim.ctrlIdx.length; i++)
+          ctrl[sim.ctrlIdx[i]] = clip(sim.spec, action[i]);
+      },
+    },
+  };
+
+  /* Live.reset: the start of a seed other than the recorded one, after mj_resetData,
+   * drawn from `random` (mulberry32, documented in docs/player.md; not numpy). */
+  var RESETS = {
+    // QuadrupedEnv.reset: the crouch at the reset height, each joint jittered
+    crouch_jitter: function (sim, qpos, qvel, random) {
+      var spec = sim.spec,
+        jitter = spec.reset.joint_jitter;
+      qpos[sim.rootQpos + 2] = spec.reset.height;
+      for (var i = 0; i < sim.qposAdr.length; i++) {
+        qpos[sim.qposAdr[i]] = spec.default_pose[i] + (2 * random() - 1) * jitter;
+      }
+    },
+    // PendulumEnv.reset: the angle uniform on the circle, then the speed uniform in
+    // +-max_speed, in that order
+    angle_draw: function (sim, qpos, qvel, random) {
+      qpos[sim.qposAdr[0]] = Math.PI * (2 * random() - 1);
+      qvel[sim.dofAdr[0]] = sim.spec.reset.max_speed * (2 * random() - 1);
+    },
+  };
+
+  /* Live.ending: whether the episode ends (terminated) after this step. */
+  var ENDINGS = {
+    // QuadrupedEnv: unstable physics, or the torso below the fall height or tipped
+    fall: function (sim, unstable) {
+      var layout = sim.layout,
+        fall = sim.spec.fall;
+      return (
+        unstable ||
+        sim.obs[layout.torso_height.start] < fall.min_height ||
+        sim.obs[layout.torso_up.start + 2] < fall.min_upright
+      );
+    },
+    // PendulumEnv: nothing ends it early (terminates: false); only episode_steps
+    truncation: function () {
+      return false;
+    },
+  };
+
+  /* Live.trace: the rollout trace of the same name (common/formats/rollout.py), for
+   * the current state. */
+  var TRACES = {
+    torso_x: function (sim) {
+      return sim.data.qpos[sim.rootQpos];
+    },
+    // PendulumEnv.angle: the hinge angle wrapped into [-pi, pi)
+    angle: function (sim) {
+      var q = sim.data.qpos[sim.qposAdr[0]],
+        turn = 2 * Math.PI;
+      return ((((q + Math.PI) % turn) + turn) % turn) - Math.PI;
+    },
+  };
+
+  function rule(table, kind, name) {
+    var found = table[name];
+    if (!found)
+      throw new Error(
+        "the robot's live " + kind + " rule " + name + " is unknown to the live player"
+      );
+    return found;
+  }
+
+  /* runtimes: {mujoco, ort, env: {spec, mjcf, live}} from player-runtimes.js;
+   * bodyNames: the bodies the viewer draws, in its order. Call usePolicy before
+   * stepping. The root joint, the touch sensors, the torso, the unstable warnings and
+   * the shove are looked up where the spec names them (the quadruped's); a robot
+   * without them (the pendulum) has no distance, contacts, mass or shove. */
   function LiveSim(runtimes, bodyNames) {
     var mj = runtimes.mujoco,
-      spec = runtimes.env.spec;
+      spec = runtimes.env.spec,
+      live = runtimes.env.live;
     this.mj = mj;
     this.ort = runtimes.ort;
     this.spec = spec;
+    this.controls = live.controls;
+    this.rules = {
+      action: rule(ACTIONS, "action", live.action),
+      reset: rule(RESETS, "reset", live.reset),
+      ending: rule(ENDINGS, "ending", live.ending),
+      trace: rule(TRACES, "trace", live.trace),
+    };
     // the MJCF through the Emscripten FS, under its own file name, as Python loads it
     // from disk (an error then names the file)
     var path = "/" + spec.mjcf;
@@ -100,23 +217,29 @@
     this.ctrlIdx = spec.actuator_names.map(function (n) {
       return idOf("mjOBJ_ACTUATOR", n);
     });
-    var root = idOf("mjOBJ_JOINT", spec.root_joint);
-    this.rootQpos = jointQposAdr[root];
-    this.rootDof = jointDofAdr[root];
-    this.touchAdr = spec.foot_touch_sensors.map(function (n) {
+    if (spec.root_joint) {
+      var root = idOf("mjOBJ_JOINT", spec.root_joint);
+      this.rootQpos = jointQposAdr[root];
+      this.rootDof = jointDofAdr[root];
+    }
+    this.touchAdr = (spec.foot_touch_sensors || []).map(function (n) {
       return sensorAdr[idOf("mjOBJ_SENSOR", n)];
     });
-    this.torsoId = idOf("mjOBJ_BODY", spec.torso_body);
     this.bodyIds = bodyNames.map(function (n) {
       return idOf("mjOBJ_BODY", n);
     });
-    this.nominalMass = model.body_mass[this.torsoId];
-    this.nominalInertia = Array.from(
-      model.body_inertia.subarray(3 * this.torsoId, 3 * this.torsoId + 3)
+    if (spec.torso_body) {
+      this.torsoId = idOf("mjOBJ_BODY", spec.torso_body);
+      this.nominalMass = model.body_mass[this.torsoId];
+      this.nominalInertia = Array.from(
+        model.body_inertia.subarray(3 * this.torsoId, 3 * this.torsoId + 3)
+      );
+    }
+    this.unstableWarnings = (spec.unstable ? spec.unstable.warnings : []).map(
+      function (w) {
+        return mj.mjtWarning[w].value;
+      }
     );
-    this.unstableWarnings = spec.unstable.warnings.map(function (w) {
-      return mj.mjtWarning[w].value;
-    });
     this.shoveRule = spec.shove
       ? {
           force: spec.shove.force_n,
@@ -177,40 +300,30 @@
     }
   };
 
-  /* Python's reset: mj_resetData, the crouch at the reset height with each joint
-   * jittered, servo targets at the crouch, mj_forward. The policy's recorded seed
-   * starts from its rollout's recorded state (Python's numpy jitter, exactly); any
-   * other seed draws its jitter from mulberry32. */
+  /* Python's reset: mj_resetData, the start (the robot's reset rule), ctrl as its
+   * action rule has it after reset, mj_forward. The policy's recorded seed starts from
+   * its rollout's recorded state (Python's numpy draw, exactly); any other seed draws
+   * from mulberry32. */
   LiveSim.prototype.reset = function (seed) {
     var mj = this.mj,
       model = this.model,
-      data = this.data,
-      spec = this.spec;
+      data = this.data;
     var initial = this.policy.initial;
     mj.mj_resetData(model, data);
-    var qpos = data.qpos,
-      i;
     if (seed === initial.seed) {
-      qpos.set(initial.qpos);
+      data.qpos.set(initial.qpos);
       data.qvel.set(initial.qvel);
     } else {
-      var random = mulberry32(seed),
-        jitter = spec.reset.joint_jitter;
-      qpos[this.rootQpos + 2] = spec.reset.height;
-      for (i = 0; i < this.qposAdr.length; i++) {
-        qpos[this.qposAdr[i]] = spec.default_pose[i] + (2 * random() - 1) * jitter;
-      }
+      this.rules.reset(this, data.qpos, data.qvel, mulberry32(seed));
     }
-    var ctrl = data.ctrl;
-    for (i = 0; i < this.ctrlIdx.length; i++)
-      ctrl[this.ctrlIdx[i]] = spec.default_pose[i];
+    this.rules.action.atReset(this, data.ctrl);
     mj.mj_forward(model, data);
     this.seed = seed;
     this.t = 0;
     this.done = false;
     this.fellAt = null;
     this.shoveLeft = 0;
-    this.x0 = data.qpos[this.rootQpos];
+    this.x0 = this.rootQpos === undefined ? null : data.qpos[this.rootQpos];
     this.contacts = [];
     this.observe();
   };
@@ -231,6 +344,8 @@
 
   LiveSim.prototype.setMassScale = function (scale) {
     // as QuadrupedEnv.set_torso_mass_scale
+    if (this.torsoId === undefined)
+      throw new Error("the env spec names no torso_body whose mass could change");
     var model = this.model,
       b = this.torsoId,
       inertia = model.body_inertia;
@@ -252,8 +367,8 @@
     this.shoveDir = direction;
   };
 
-  /* One control step, as QuadrupedEnv.step: servo targets, substeps, fall rule,
-   * contacts. */
+  /* One control step, as the env's step: the action rule, the shove if any, substeps,
+   * the ending rule, contacts. */
   LiveSim.prototype.step = function () {
     var self = this;
     if (this.done)
@@ -267,14 +382,8 @@
       model = this.model,
       data = this.data,
       spec = this.spec;
-    var ctrl = data.ctrl,
-      lo = spec.action_low,
-      hi = spec.action_high,
-      i;
-    for (i = 0; i < this.ctrlIdx.length; i++) {
-      var a = Math.min(hi, Math.max(lo, action[i]));
-      ctrl[this.ctrlIdx[i]] = spec.default_pose[i] + spec.action_scale * a;
-    }
+    var i;
+    this.rules.action.apply(this, data.ctrl, action);
     if (this.shoveRule) {
       data.xfrc_applied[this.shoveRule.index] =
         this.shoveLeft > 0 ? this.shoveDir * this.shoveRule.force : 0;
@@ -295,11 +404,7 @@
     });
     // else keep the last finite observation, as Python does
     if (!unstable) this.observe();
-    var layout = this.layout;
-    var height = this.obs[layout.torso_height.start],
-      upright = this.obs[layout.torso_up.start + 2];
-    var fell =
-      unstable || height < spec.fall.min_height || upright < spec.fall.min_upright;
+    var fell = this.rules.ending(this, unstable);
     var sensordata = data.sensordata;
     this.contacts.push(
       this.touchAdr.map(function (adr) {
@@ -308,7 +413,7 @@
     );
     if (fell) this.fellAt = this.t;
     this.done = fell || this.t >= spec.episode_steps;
-    return { step: this.t, fell: fell, done: this.done, torsoX: qpos[this.rootQpos] };
+    return { step: this.t, fell: fell, done: this.done, trace: this.rules.trace(this) };
   };
 
   /* Body poses for the live qpos, from MuJoCo's own kinematics: x, z, pitch per body.
@@ -326,25 +431,32 @@
     }
     return out;
   };
+  /* What the player draws and reads out: the poses, the step, the trace (Live.trace),
+   * and for a robot with a root joint the distance from the start and the forward
+   * speed. */
   LiveSim.prototype.frame = function () {
-    return {
+    var f = {
       step: this.t,
       poses: this.poses(),
-      distance: this.data.qpos[this.rootQpos] - this.x0,
-      speed: this.obs[this.layout.torso_velocity.start],
+      trace: this.rules.trace(this),
       contacts: this.contacts,
     };
+    if (this.rootQpos !== undefined) {
+      f.distance = this.data.qpos[this.rootQpos] - this.x0;
+      f.speed = this.obs[this.layout.torso_velocity.start];
+    }
+    return f;
   };
 
   /* Benchmarks and parity tests: n control steps as fast as possible, optionally
-   * drawing each. */
+   * drawing each; resolves to the trace after each step. */
   LiveSim.prototype.run = function (n, onStep) {
     var self = this,
       xs = [];
     function loop(i) {
       if (i >= n || self.done) return Promise.resolve(xs);
       return self.step().then(function (info) {
-        xs.push(info.torsoX);
+        xs.push(info.trace);
         if (onStep) onStep(info);
         return loop(i + 1);
       });

@@ -40,6 +40,32 @@ class Travel:
 
 
 @dataclass(frozen=True)
+class Live:
+    """How the page's live player (build_site/static/player-sim.js) runs the robot's
+    env: each field names one of that file's rules, written after the env's own Python,
+    so a robot whose env works like one already there needs only a row here, and a new
+    kind of env one rule there."""
+
+    action: str
+    """How an action becomes ctrl: "servo_targets" (the spec's default_pose plus
+    action_scale times the clipped action) or "torque" (ctrl = the clipped action)."""
+    reset: str
+    """How a seed other than the recorded one starts (from mulberry32, not numpy):
+    "crouch_jitter" (the spec's reset height and default pose, each joint jittered) or
+    "angle_draw" (the first joint's angle uniform on the circle, its velocity uniform
+    in +-the spec's reset max_speed)."""
+    ending: str
+    """What ends an episode before episode_steps: "fall" (the spec's fall rule) or
+    "truncation" (nothing does)."""
+    trace: str
+    """The per-state trace (one of the Robot's traces) the live loop reports each step,
+    as the recorded rollout has it."""
+    controls: tuple[str, ...] = ()
+    """What the reader may do to the live body besides reset: "shove" (the spec's
+    shove), "mass" (the torso's mass scale)."""
+
+
+@dataclass(frozen=True)
 class RobotPage:
     """What the site shows of a robot that its env spec does not say."""
 
@@ -61,6 +87,8 @@ class RobotPage:
     scripted controller's colour."""
     skill: str
     """What the learned policy does, as a noun, for captions ("gait")."""
+    live: Live
+    """How Live runs it in the page."""
     scripted: str | None = None
     """The baseline a person wrote by hand, which the page compares the learned policy
     with."""
@@ -121,6 +149,13 @@ ROBOTS = (
                 Baseline("trot", "the scripted trot", "scripted trot"),
             ),
             skill="gait",
+            live=Live(
+                "servo_targets",
+                "crouch_jitter",
+                "fall",
+                "torso_x",
+                controls=("shove", "mass"),
+            ),
             scripted="trot",
             bars_from="the start line",
         ),
@@ -150,6 +185,7 @@ ROBOTS = (
                 Baseline("swing_up", "the energy pump with a PD catch", "swing-up"),
             ),
             skill="swing-up",
+            live=Live("torque", "angle_draw", "truncation", "angle"),
             scripted="swing_up",
         ),
         ("angle",),

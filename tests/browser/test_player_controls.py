@@ -280,8 +280,8 @@ def test_shove_on_an_env_without_one_says_so(new_page, server):
     go_live(page)
     page.evaluate(
         """async () => { const p = Z2RPlayer.players[0], rt = await p.runtimes,
-        env = {spec: Object.assign({}, rt.env.spec, {shove: undefined}),
-               mjcf: rt.env.mjcf};
+        env = Object.assign({}, rt.env,
+               {spec: Object.assign({}, rt.env.spec, {shove: undefined})});
         const policy = p.sim.policy;
         p.sim = new rt.live.LiveSim(Object.assign({}, rt, {env}), p.rec.bodies);
         p.sim.usePolicy(policy); }"""

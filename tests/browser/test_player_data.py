@@ -71,7 +71,17 @@ def test_the_live_data_scripts_carry_the_same_bytes_as_the_files(made):
     d, rollout, ctx = made
     manifest = json.loads(ctx["player_manifest_json"])
     env = payload_of(ctx, manifest["env_data"])
-    assert env == {"spec": env_spec(), "mjcf": MJCF_PATH.read_text(encoding="utf-8")}
+    assert env == {
+        "spec": env_spec(),
+        "mjcf": MJCF_PATH.read_text(encoding="utf-8"),
+        "live": {
+            "action": "servo_targets",
+            "reset": "crouch_jitter",
+            "ending": "fall",
+            "trace": "torso_x",
+            "controls": ["shove", "mass"],
+        },
+    }
     policy = payload_of(ctx, manifest["final"]["policy"])
     assert (
         base64.b64decode(policy["onnx_base64"]) == (d / "walk_actor.onnx").read_bytes()
