@@ -24,6 +24,7 @@ from pygments.lexers import TextLexer, get_lexer_by_name, get_lexer_for_filename
 from pygments.util import ClassNotFound
 
 from common.diagnostics import Diagnostics
+from common.envs import robot_for_spec
 from common.formats import kinds
 
 from . import player, robustness
@@ -620,8 +621,13 @@ def _colophon(page: _Page, d: Directive, level: int) -> str:
 
 def _player(page: _Page, d: Directive, level: int) -> str | None:
     ch = page.chapter
-    hero, gait = _poster(page, "hero", d.line), _poster(page, "gait-phases", d.line)
-    if hero is None or gait is None:
+    hero = _poster(page, "hero", d.line)
+    if hero is None:  # its error names what the artifacts lack
+        return None
+    # a gait poster only where the robot's row asks for a gait strip
+    with_gait = robot_for_spec(ch.artifacts.spec).page.live.gait
+    gait = _poster(page, "gait-phases", d.line) if with_gait else ""
+    if gait is None:
         return None
     a = ch.artifacts
     context = {

@@ -111,23 +111,18 @@ def _deltas(rows: np.ndarray) -> list:
 
 
 def recorded_data(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
-    """The page's recorded-playback data: baked poses, gait contacts, distance and
-    timing."""
+    """The page's recorded-playback data: baked poses and timing, and what the robot's
+    row says the player shows (common/envs `Live`): its readouts, its gait contacts."""
     bodies, poses = bake_poses(model, rollout["qpos"])
     geoms = _names(model, mujoco.mjtObj.mjOBJ_GEOM, model.ngeom)
-    torso_x = np.asarray(rollout["torso_x"], dtype=float)
-    root_dof = int(model.jnt_dofadr[model.joint(spec["root_joint"]).id])
-    speed = np.asarray(rollout["qvel"], dtype=float)[
-        :, root_dof
-    ]  # torso forward velocity, obs entry 20
-    return {
+    live = robot_for_spec(spec).page.live
+    out = {
         "format": POSE_FORMAT,
         "seed": rollout["seed"],
         "steps": rollout["steps"],
         "control_period": spec["control_period"],
         "episode_steps": spec["episode_steps"],
         "bodies": bodies,
-        "torso_body": bodies.index(spec["torso_body"]),
         "geom_body": {
             g: int(model.geom_bodyid[i]) - 1
             for i, g in enumerate(geoms)
@@ -136,16 +131,28 @@ def recorded_data(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
         "pos_unit": POS_UNIT,
         "ang_unit": ANG_UNIT,
         "poses": _deltas(poses.reshape(len(poses), -1)),
-        "distance": _deltas(
-            np.rint((torso_x - torso_x[0]) / POS_UNIT).astype(np.int64)
-        ),
-        "speed": _deltas(np.rint(speed / POS_UNIT).astype(np.int64)),
-        "final_distance": float(torso_x[-1] - torso_x[0]),
-        "feet": list(spec["feet"]),
+        "readouts": list(live.readouts),
+        "feet": list(spec["feet"]) if live.gait else [],
         "contacts": [
             "".join("1" if c else "0" for c in row) for row in rollout["foot_contact"]
-        ],
+        ]
+        if live.gait
+        else [],
     }
+    if "distance" in live.readouts:
+        torso_x = np.asarray(rollout["torso_x"], dtype=float)
+        out["distance"] = _deltas(
+            np.rint((torso_x - torso_x[0]) / POS_UNIT).astype(np.int64)
+        )
+        out["final_distance"] = float(torso_x[-1] - torso_x[0])
+    if "speed" in live.readouts:  # the root's forward velocity, as the obs has it
+        root_dof = int(model.jnt_dofadr[model.joint(spec["root_joint"]).id])
+        speed = np.asarray(rollout["qvel"], dtype=float)[:, root_dof]
+        out["speed"] = _deltas(np.rint(speed / POS_UNIT).astype(np.int64))
+    if "angle" in live.readouts:
+        angle = np.asarray(rollout["angle"], dtype=float)
+        out["angle"] = _deltas(np.rint(angle / ANG_UNIT).astype(np.int64))
+    return out
 
 
 def data_script(key: str, payload: dict) -> bytes:
@@ -345,8 +352,9 @@ def player_context(
         "player_manifest_json": _json_for_script(manifest),
         "player_steps": recorded["steps"],
         "player_seed": recorded["seed"],
-        "player_final_distance": recorded["final_distance"],
-        "player_feet": recorded["feet"],
+        "player_readouts": recorded["readouts"],
+        "player_controls": list(robot_for_spec(spec).page.live.controls),
+        "player_gait": bool(recorded["feet"]),
         "player_snapshots_svg": _snapshots_poster(
             snapshots,
             rollout,

@@ -65,7 +65,7 @@ The learned policy keeps the pole up for {{ reference_run.final.upright_time.mea
 average; the energy pump manages
 {{ reference_run.baselines.swing_up.upright_time.mean }}.
 
-::: figure hero
+::: player
 
 ::: figure training-curve
 

@@ -191,6 +191,7 @@
       ending: rule(ENDINGS, "ending", live.ending),
       trace: rule(TRACES, "trace", live.trace),
     };
+    this.traceName = live.trace;
     // the MJCF through the Emscripten FS, under its own file name, as Python loads it
     // from disk (an error then names the file)
     var path = "/" + spec.mjcf;
@@ -431,16 +432,12 @@
     }
     return out;
   };
-  /* What the player draws and reads out: the poses, the step, the trace (Live.trace),
-   * and for a robot with a root joint the distance from the start and the forward
-   * speed. */
+  /* What the player draws and reads out: the poses, the step, the trace under its
+   * own name (Live.trace: `angle` for the pendulum), and for a robot with a root joint
+   * the distance from the start and the forward speed. */
   LiveSim.prototype.frame = function () {
-    var f = {
-      step: this.t,
-      poses: this.poses(),
-      trace: this.rules.trace(this),
-      contacts: this.contacts,
-    };
+    var f = { step: this.t, poses: this.poses(), contacts: this.contacts };
+    f[this.traceName] = this.rules.trace(this);
     if (this.rootQpos !== undefined) {
       f.distance = this.data.qpos[this.rootQpos] - this.x0;
       f.speed = this.obs[this.layout.torso_velocity.start];

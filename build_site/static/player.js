@@ -6,7 +6,8 @@
  * file://. The poster is frame 0: the viewer moves the poster's per-geom elements
  * (id="hero-geom-<geom>") rigidly with their bodies, scrolls the ground with a camera
  * that frames the whole body (from the drawn geoms' extents, whatever the robot), and
- * updates the progress bar, the distance readout and a gait strip.
+ * updates the robot's readouts (common/envs `Live`): for the quadruped the progress
+ * bar, the distance and speed and a gait strip; for the pendulum its angle.
  *
  * Frames come from a frame source, and the viewer does not know which:
  *   RecordedSource  poses baked at build time by MuJoCo's kinematics (player.py); needs
@@ -16,8 +17,8 @@
  *                   ONNX actor run by onnxruntime-web (player-runtimes.js loads both);
  *                   poses from mj_kinematics on the live qpos. Both files load only
  *                   when Live is pressed.
- * A frame is {step, poses (Float64Array: x, z, pitch per body), distance, speed,
- * contacts}.
+ * A frame is {step, poses (Float64Array: x, z, pitch per body), contacts} and the
+ * robot's readouts it has: distance, speed (metres, m/s), angle (radians).
  *
  * Every data file arrives as a classic script that registers its payload under its key
  * in window.Z2R_DATA (loadData below), because pages opened from file:// can neither
@@ -158,8 +159,10 @@
     this.rec = {};
     for (var key in rec) this.rec[key] = rec[key];
     this.rec.poses = runningSums(rec.poses);
-    this.rec.distance = runningSums(rec.distance);
-    this.rec.speed = runningSums(rec.speed);
+    // the robot's readouts, each a baked series of its name (player.py recorded_data)
+    rec.readouts.forEach(function (name) {
+      this.rec[name] = runningSums(rec[name]);
+    }, this);
     this.length = rec.steps + 1;
     this.contacts = rec.contacts.map(function (s) {
       return s.split("").map(function (c) {
@@ -180,15 +183,15 @@
     return out;
   };
   RecordedSource.prototype.frame = function (i) {
-    var last = i === this.length - 1;
-    var d = last ? this.rec.final_distance : this.rec.distance[i] * this.rec.pos_unit;
-    return {
-      step: i,
-      poses: this.poses(i),
-      distance: d,
-      speed: this.rec.speed[i] * this.rec.pos_unit,
-      contacts: this.contacts.slice(0, i),
-    };
+    var rec = this.rec,
+      f = { step: i, poses: this.poses(i), contacts: this.contacts.slice(0, i) };
+    if (rec.distance) {
+      var last = i === this.length - 1;
+      f.distance = last ? rec.final_distance : rec.distance[i] * rec.pos_unit;
+    }
+    if (rec.speed) f.speed = rec.speed[i] * rec.pos_unit;
+    if (rec.angle) f.angle = rec.angle[i] * rec.ang_unit;
+    return f;
   };
 
   /* SVG x of the episode's start: data-start-x, the torso x after reset. */
@@ -394,7 +397,7 @@
         "translate(" + (-cam * map.scale).toFixed(2) + " 0)" + this.groundBase
       );
     }
-    if (this.progress) {
+    if (this.progress && f.distance !== undefined) {
       var frac =
         this.finalDistance !== 0
           ? Math.max(0, Math.min(1, f.distance / this.finalDistance))
@@ -412,7 +415,8 @@
           this.progressBase
       );
     }
-    if (this.readout) this.readout.textContent = fmtDistance(f.distance);
+    if (this.readout && f.distance !== undefined)
+      this.readout.textContent = fmtDistance(f.distance);
     this.gait.draw(f.contacts, f.step);
   };
 
@@ -656,9 +660,11 @@
     this.$("recorded").addEventListener("click", function () {
       self.toRecorded();
     });
-    this.$("shove").addEventListener("click", function () {
-      self.shove(-1);
-    });
+    var shove = this.$("shove"); // only where the robot offers one
+    if (shove)
+      shove.addEventListener("click", function () {
+        self.shove(-1);
+      });
     this.$("reset").addEventListener("click", function () {
       self.resetLive();
     });
@@ -667,14 +673,15 @@
       toFinal.addEventListener("click", function () {
         self.choosePolicy("final");
       });
-    var mass = this.$("mass");
-    mass.addEventListener("input", function () {
-      if (self.sim) self.sim.setMassScale(Number(mass.value));
-      self.readout("mass", Number(mass.value).toFixed(2) + "x");
-    });
+    var mass = this.$("mass"); // likewise
+    if (mass)
+      mass.addEventListener("input", function () {
+        if (self.sim) self.sim.setMassScale(Number(mass.value));
+        self.readout("mass", Number(mass.value).toFixed(2) + "x");
+      });
     this.svg.addEventListener("click", function (ev) {
       // push the torso away from where the reader clicked
-      if (self.mode !== "live" || !self.sim) return;
+      if (self.mode !== "live" || !self.sim || !shove) return;
       var r = self.svg.getBoundingClientRect();
       self.shove(ev.clientX < r.left + r.width / 2 ? 1 : -1);
     });
@@ -706,12 +713,18 @@
 
   Player.prototype.show = function (f) {
     this.viewer.draw(f, this.mode === "live");
-    this.readout("distance", fmtDistance(f.distance));
-    this.readout("speed", signed(f.speed, 3) + " m/s");
+    if (f.distance !== undefined) {
+      this.readout("distance", fmtDistance(f.distance));
+      this.root.dataset.distance = String(f.distance);
+    }
+    if (f.speed !== undefined) this.readout("speed", signed(f.speed, 3) + " m/s");
+    if (f.angle !== undefined) {
+      this.readout("angle", signed((f.angle * 180) / Math.PI, 0) + "\u00b0");
+      this.root.dataset.angle = String(f.angle);
+    }
     this.readout("step", f.step + " / " + this.rec.episode_steps);
     if (this.mode === "recorded") this.$("scrub").value = String(f.step);
     this.root.dataset.step = String(f.step);
-    this.root.dataset.distance = String(f.distance);
   };
 
   Player.prototype.play = function () {
@@ -998,7 +1011,7 @@
           var rt = loaded[0];
           self.sim = self.sim || new rt.live.LiveSim(rt, self.rec.bodies);
           self.sim.usePolicy(loaded[1]);
-          self.sim.setMassScale(Number(self.$("mass").value));
+          if (self.$("mass")) self.sim.setMassScale(Number(self.$("mass").value));
           self.sim.reset(self.seedValue());
           self.mode = "live";
           self.root.dataset.mode = "live";

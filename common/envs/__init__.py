@@ -41,10 +41,11 @@ class Travel:
 
 @dataclass(frozen=True)
 class Live:
-    """How the page's live player (build_site/static/player-sim.js) runs the robot's
-    env: each field names one of that file's rules, written after the env's own Python,
-    so a robot whose env works like one already there needs only a row here, and a new
-    kind of env one rule there."""
+    """How the page's player runs the robot's env live (build_site/static/player-sim.js)
+    and what it shows of it, recorded and live (player.py, player.js, player.html):
+    each field names rules written there after the env's own Python, so a robot whose
+    env works like one already there needs only a row here, and a new kind of env one
+    rule there."""
 
     action: str
     """How an action becomes ctrl: "servo_targets" (the spec's default_pose plus
@@ -60,9 +61,15 @@ class Live:
     trace: str
     """The per-state trace (one of the Robot's traces) the live loop reports each step,
     as the recorded rollout has it."""
+    readouts: tuple[str, ...]
+    """What the player reads out beside the step, recorded and live: "distance" and
+    "speed" (the root body's travel along x and its forward velocity) or "angle" (the
+    trace of that name, in degrees)."""
     controls: tuple[str, ...] = ()
     """What the reader may do to the live body besides reset: "shove" (the spec's
     shove), "mass" (the torso's mass scale)."""
+    gait: bool = False
+    """Whether the player draws a gait strip (each of the spec's feet in stance)."""
 
 
 @dataclass(frozen=True)
@@ -88,7 +95,7 @@ class RobotPage:
     skill: str
     """What the learned policy does, as a noun, for captions ("gait")."""
     live: Live
-    """How Live runs it in the page."""
+    """How the player runs it live and what it reads out."""
     scripted: str | None = None
     """The baseline a person wrote by hand, which the page compares the learned policy
     with."""
@@ -154,7 +161,9 @@ ROBOTS = (
                 "crouch_jitter",
                 "fall",
                 "torso_x",
+                ("distance", "speed"),
                 controls=("shove", "mass"),
+                gait=True,
             ),
             scripted="trot",
             bars_from="the start line",
@@ -185,7 +194,7 @@ ROBOTS = (
                 Baseline("swing_up", "the energy pump with a PD catch", "swing-up"),
             ),
             skill="swing-up",
-            live=Live("torque", "angle_draw", "truncation", "angle"),
+            live=Live("torque", "angle_draw", "truncation", "angle", ("angle",)),
             scripted="swing_up",
         ),
         ("angle",),

@@ -1,31 +1,26 @@
-"""Live play of the pendulum: player-sim.js's LiveSim, driven by the pendulum's live
-rules (common/envs/__init__.py `Live`: torque action, angle draw, truncation only, the
-angle trace), steps common/envs/pendulum's PendulumEnv in real headless Chromium.
+"""The pendulum chapter's player in real headless Chromium: recorded playback, and Live,
+whose LiveSim runs by the pendulum's live rules (common/envs/__init__.py `Live`: torque
+action, angle draw, truncation only, the angle trace) and steps common/envs/pendulum's
+PendulumEnv.
 
-The pendulum's run is the tiny real sac.py run of the pendulum fixture course
-(tests/test_build_pendulum_chapter.py). The runtimes (MuJoCo's wasm build and
-onnxruntime-web) come from the quadruped chapter's player, pressed Live: until the
-pendulum page has its own `::: player`, the test hands the same LiveSim the pendulum's
-env data, exactly as build_site/player.py writes it for a pendulum chapter."""
+The page is the pendulum fixture course's (tests/test_build_pendulum_chapter.py: tiny
+real sac.py runs, its chapter with `::: player`), opened from file://."""
 
 from __future__ import annotations
 
-import base64
 import json
 import math
 
 import numpy as np
 import onnxruntime as ort
 import pytest
-from test_build_pendulum_chapter import CHAPTER as PENDULUM
-from test_build_pendulum_chapter import make_course
+from test_build_pendulum_chapter import CHAPTER, make_course
 
-from build_site import player
+from build_site import player, write
 from common.envs.pendulum import PendulumEnv
 from common.envs.pendulum.config import MJCF_PATH
 from common.formats import actor_onnx
 
-from .conftest import CHAPTER
 from .test_player import go_live, open_player
 from .test_player_controls import mulberry32
 
@@ -34,48 +29,25 @@ pytestmark = pytest.mark.browser
 
 @pytest.fixture(scope="module")
 def pendulum(tmp_path_factory) -> dict:
-    """The tiny run's env data (as the builder ships it: player.env_payload), its hero
-    rollout and ONNX."""
+    """The course built --strict; its page's URL, the run's hero rollout and ONNX."""
     root = make_course(tmp_path_factory.mktemp("pendulum-live") / "course")
-    art = root / "policies" / PENDULUM
-    rollout = json.loads((art / "hero_rollout.json").read_text())
-    # as JSON, which is how the page gets it (player.data_script)
-    env_data = json.loads(
-        json.dumps(player.env_payload(rollout["spec"], MJCF_PATH.read_text()))
-    )
-    onnx = (art / actor_onnx.FILE).read_bytes()
-    return {"env": env_data, "rollout": rollout, "onnx": onnx}
-
-
-def pendulum_sim(page, pendulum) -> None:
-    """Replace the live player's sim with a pendulum LiveSim running the tiny run's
-    actor from its hero's recorded start (window.pend)."""
-    rollout = pendulum["rollout"]
-    page.evaluate(
-        """async ([env, onnx, initial]) => {
-        const p = Z2RPlayer.players[0], rt = await p.runtimes;
-        const bytes = Uint8Array.from(atob(onnx), (c) => c.charCodeAt(0));
-        const session = await rt.ort.InferenceSession.create(bytes);
-        window.pend = new rt.live.LiveSim(Object.assign({}, rt, {env}), ["pole"]);
-        window.pend.usePolicy({session, initial, step: null}); }""",
-        [
-            pendulum["env"],
-            base64.b64encode(pendulum["onnx"]).decode(),
-            {
-                "seed": rollout["seed"],
-                "qpos": rollout["qpos"][0],
-                "qvel": rollout["qvel"][0],
-            },
-        ],
-    )
+    diags = write.build(root, root / "site", strict=True)
+    assert not diags.failed(strict=True), diags.report()
+    art = root / "policies" / CHAPTER
+    return {
+        "url": (root / "site" / CHAPTER / "index.html").as_uri(),
+        "rollout": json.loads((art / "hero_rollout.json").read_text()),
+        "onnx": (art / actor_onnx.FILE).read_bytes(),
+    }
 
 
 @pytest.fixture
-def live_page(new_page, server, pendulum):
+def live_page(new_page, pendulum):
+    """The pendulum page, Live pressed and paused; its sim as window.pend."""
     page, _ = new_page()
-    open_player(page, f"{server}/{CHAPTER}/index.html")
+    open_player(page, pendulum["url"])
     go_live(page)
-    pendulum_sim(page, pendulum)
+    page.evaluate("() => { window.pend = Z2RPlayer.players[0].sim; }")
     return page
 
 
@@ -86,12 +58,19 @@ def python_obs(env: PendulumEnv, qpos, qvel) -> np.ndarray:
 
 
 def test_the_builder_ships_the_pendulums_live_rules(pendulum):
-    assert pendulum["env"]["live"] == {
+    env = json.loads(
+        json.dumps(
+            player.env_payload(pendulum["rollout"]["spec"], MJCF_PATH.read_text())
+        )
+    )  # as the page gets it, as JSON (player.data_script)
+    assert env["live"] == {
         "action": "torque",
         "reset": "angle_draw",
         "ending": "truncation",
         "trace": "angle",
+        "readouts": ["angle"],
         "controls": [],
+        "gait": False,
     }
 
 
@@ -171,7 +150,7 @@ def test_another_seed_draws_the_documented_start(live_page, pendulum):
     """A seed without a recording: the angle uniform on the circle, then the speed
     uniform in +-max_speed, both from mulberry32 in that order, ctrl zero, to the bit;
     the recorded seed starts from the recording."""
-    spec = pendulum["env"]["spec"]
+    spec = pendulum["rollout"]["spec"]
     for seed in (7, 123456):
         got = live_page.evaluate(
             """(seed) => { const s = window.pend; s.reset(seed);
@@ -227,3 +206,59 @@ def test_python_onnxruntime_and_the_page_agree_on_the_pendulum_actor(
     session = ort.InferenceSession(pendulum["onnx"])
     want = session.run(None, {session.get_inputs()[0].name: obs})[0]
     assert np.abs(np.array(got).reshape(want.shape) - want).max() < 1e-5
+
+
+def test_recorded_playback_swings_the_pole_and_reads_out_its_angle(new_page, pendulum):
+    """The recorded episode plays to its end: the pole's drawing moves, the angle
+    readout ends at the recorded final angle (milliradian baking), and the page has
+    none of the quadruped's parts: no distance, speed, gait strip, Shove or mass."""
+    rollout = pendulum["rollout"]
+    page, _ = new_page()
+    root = open_player(page, pendulum["url"])
+    pole = page.locator(".z2r-player #hero-geom-pole")
+    page.wait_for_function(
+        "() => Number(document.querySelector('.z2r-player').dataset.step) > 5"
+    )
+    early = pole.get_attribute("transform")
+    page.select_option('[data-act="speed"]', "4")
+    page.wait_for_function(
+        "() => document.querySelector('.z2r-player').dataset.state === 'ended'",
+        timeout=30_000,
+    )
+    assert pole.get_attribute("transform") != early
+    assert int(root.get_attribute("data-step")) == rollout["steps"]
+    final = rollout["angle"][-1]
+    assert float(root.get_attribute("data-angle")) == pytest.approx(final, abs=5e-4)
+    degrees = math.degrees(round(final, 3))
+    assert page.inner_text('[data-readout="angle"]') == (
+        f"{'-' if round(degrees) < 0 else '+'}{abs(degrees):.0f}\N{DEGREE SIGN}"
+    )
+    for absent in (
+        '[data-readout="distance"]',
+        '[data-readout="speed"]',
+        '[data-act="shove"]',
+        '[data-act="mass"]',
+        "svg.z2r-gait",
+        ".z2r-gait-poster",
+    ):
+        assert page.locator(f".z2r-player {absent}").count() == 0, absent
+
+
+def test_live_plays_the_pendulum_and_reads_out_the_live_angle(live_page):
+    """Play in Live: the sim steps, and the readout follows the sim's own angle."""
+    live_page.click('[data-act="play"]')
+    live_page.wait_for_function(
+        "() => Number(document.querySelector('.z2r-player').dataset.step) > 10",
+        timeout=30_000,
+    )
+    live_page.evaluate(
+        "async () => { const p = Z2RPlayer.players[0]; p.pause(); await p.whenIdle(); }"
+    )
+    got = live_page.evaluate(
+        """() => { const p = Z2RPlayer.players[0];
+        return {mode: p.root.dataset.mode, step: p.sim.t,
+                shown: Number(p.root.dataset.step), angle: Number(p.root.dataset.angle),
+                sim: p.sim.frame().angle}; }"""
+    )
+    assert got["mode"] == "live" and got["shown"] == got["step"] > 10
+    assert got["angle"] == got["sim"]

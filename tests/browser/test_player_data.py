@@ -79,7 +79,9 @@ def test_the_live_data_scripts_carry_the_same_bytes_as_the_files(made):
             "reset": "crouch_jitter",
             "ending": "fall",
             "trace": "torso_x",
+            "readouts": ["distance", "speed"],
             "controls": ["shove", "mass"],
+            "gait": True,
         },
     }
     policy = payload_of(ctx, manifest["final"]["policy"])
