@@ -27,6 +27,10 @@ class Outcome:
     """How the page formats `measure` (common/formats/kinds.py: metres, seconds)."""
     noun: str
     """`measure` in words, for axis labels and captions ("forward distance")."""
+    terminates: bool = True
+    """Whether an episode can end before its time limit (the quadruped falls). A task
+    that cannot (the pendulum runs every episode to its limit) has no "stays up" count
+    worth printing or drawing: it would always be all of them."""
 
     @property
     def measures(self) -> tuple[str, str]:

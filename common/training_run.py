@@ -56,6 +56,10 @@ class Interrupted(Exception):
     checkpointed."""
 
 
+def first_start(seeds: list[int]) -> tuple[int, str]:
+    return 0, "the first held-out start"
+
+
 @dataclass
 class Measures:
     """What a chapter knows that the plumbing does not."""
@@ -72,6 +76,11 @@ class Measures:
     """(seeds) -> {name: [episode summary]}: the yardsticks on the same starts."""
     env_dir: Path
     """The env's folder: its files' sha256 go into the run record."""
+    hero_start: Callable = first_start
+    """(the curve's held-out seeds) -> (index, rule): which start the page replays as
+    the hero, chosen from the starts alone before any training, and that rule in
+    words. The first start by default; a task whose first start shows little (a
+    pendulum already near the top) names a rule of its own."""
 
 
 @dataclass
@@ -105,6 +114,8 @@ class TrainingRun:
         self.parts: dict[str, object] = {}
         self.state = RunState(command=command_line(program, root))
         self.stop_signal: int | None = None
+        curve_seeds = self.held_out_seeds(cfg.eval_episodes)
+        self.hero_index, self.hero_rule = measures.hero_start(curve_seeds)
 
     # -- the calls a training loop makes -------------------------------------------
 
@@ -222,8 +233,9 @@ class TrainingRun:
             + f"  (final: {actor_onnx.FILE})"
         )
         rank = rank_of(hero[o.measure], [s[o.measure] for s in final["per_start"]])
+        hero_seed = seeds[self.hero_index]
         log(
-            f"hero (the first held-out start, seed {seeds[0]}): {o.label} "
+            f"hero ({self.hero_rule}, seed {hero_seed}): {o.label} "
             f"{hero[o.measure]:+.3f}{o.unit}, {rank} of {len(seeds)} by {o.label}"
         )
         baselines = {
@@ -236,11 +248,11 @@ class TrainingRun:
         )
         for name, agg in {**baselines, "learned": final}.items():
             d = agg[o.measure]
-            log(
+            line = (
                 f"  {name:<8} {o.label} {d['mean']:+.3f} ± {d['sd']:.3f}{o.unit}  "
-                f"return {agg['episode_return']['mean']:6.1f}  "
-                f"stays up {agg['stays_up']}/{agg['episodes']}"
+                f"return {agg['episode_return']['mean']:6.1f}"
             )
+            log(f"{line}  {stays_up(agg)}" if o.terminates else line)
         log(emergence_line(state.emergence, cfg.total_steps, o))
         wall = state.elapsed + time.perf_counter() - t_finish
         self._count_ticks(ticks)
@@ -261,7 +273,8 @@ class TrainingRun:
         return record
 
     def held_out_seeds(self, episodes: int) -> list[int]:
-        """The fixed starts every evaluation uses; the first one is the hero's."""
+        """The fixed starts every evaluation uses; the curve's are the first of the
+        final evaluation's, and the hero is one of them."""
         return [self.cfg.eval_seed + i for i in range(episodes)]
 
     # -- behind the calls ----------------------------------------------------------
@@ -283,12 +296,13 @@ class TrainingRun:
         self, onnx_path: Path, rollout_path: Path, seeds: list[int]
     ) -> tuple[dict, dict]:
         """Evaluate an exported actor on the held-out starts and record its hero
-        episode (the first start) with the same file, one observation at a time, as
-        the page replays it. Returns (Aggregate, the hero's summary)."""
+        episode with the same file, one observation at a time, as the page replays
+        it. Returns (Aggregate, the hero's summary)."""
         policy = onnx_policy(onnx_path)
         summaries = self.measures.evaluate(policy, seeds)
-        hero = self.measures.record(policy, seeds[0], rollout_path)
-        if hero["summary"] != summaries[0]:  # a batch of 1 and of K: the same episode
+        i = self.hero_index
+        hero = self.measures.record(policy, seeds[i], rollout_path)
+        if hero["summary"] != summaries[i]:  # a batch of 1 and of K: the same episode
             raise RuntimeError(
                 f"{onnx_path}: the hero start's episode differs between the "
                 f"batched evaluation and the recording"
@@ -404,12 +418,12 @@ class TrainingRun:
                 "eval_seed": cfg.eval_seed,
                 "curve_episodes": cfg.eval_episodes,
                 "final_episodes": cfg.final_eval_episodes,
-                "hero_seed": seeds[0],
-                "hero_rule": "the first held-out start, fixed before training",
+                "hero_seed": seeds[self.hero_index],
+                "hero_rule": f"{self.hero_rule}, fixed before training",
             },
             "final": final,
             "hero": {
-                "seed": seeds[0],
+                "seed": seeds[self.hero_index],
                 "rank_by_distance": rank,
                 "of": len(seeds),
                 "summary": hero,
@@ -529,14 +543,23 @@ def curve_row(step: int, agg: dict, hero: dict, measure: str) -> dict:
 
 def eval_line(step: int, total: int, agg: dict, outcome: Outcome) -> str:
     """One evaluation's line: mean ± sd of the outcome, its IQM interval, how many
-    starts stayed up, and the mean return."""
+    starts stayed up (where an episode can end early), and the mean return."""
     d, u = agg[outcome.measure], outcome.unit
-    return (
-        f"step {step:>6}/{total}  {outcome.label} {d['mean']:+.3f} ± {d['sd']:.3f}{u} "
-        f"(IQM {d['iqm']:+.3f} [{d['iqm_low']:+.3f}, {d['iqm_high']:+.3f}])  "
-        f"stays up {agg['stays_up']}/{agg['episodes']}  "
-        f"return {agg['episode_return']['mean']:6.1f}"
-    )
+    parts = [
+        f"step {step:>6}/{total}",
+        f"{outcome.label} {d['mean']:+.3f} ± {d['sd']:.3f}{u} "
+        f"(IQM {d['iqm']:+.3f} [{d['iqm_low']:+.3f}, {d['iqm_high']:+.3f}])",
+    ]
+    if outcome.terminates:
+        parts.append(stays_up(agg))
+    parts.append(f"return {agg['episode_return']['mean']:6.1f}")
+    return "  ".join(parts)
+
+
+def stays_up(agg: dict) -> str:
+    """How many of an evaluation's starts ran to the time limit, for the log; said
+    only of a task whose episodes can end early (otherwise it is always all)."""
+    return f"stays up {agg['stays_up']}/{agg['episodes']}"
 
 
 def emergence_line(emergence: int | None, total_steps: int, outcome: Outcome) -> str:

@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from common.envs import ROBOTS
 from common.envs.pendulum import (
     ACT_DIM,
     EpisodeOver,
@@ -17,6 +18,7 @@ from common.envs.pendulum import (
     env_spec,
     evaluate,
     evaluate_many,
+    lowest_start,
 )
 from common.envs.pendulum import config as C
 from common.envs.pendulum.baselines import BASELINES, baseline_summaries, make_swing_up
@@ -68,6 +70,19 @@ def test_starts_are_seeded_spread_over_the_circle_and_within_the_speed_bound():
     angles = np.array([math.atan2(o[1], o[0]) for o in starts])
     assert angles.min() < -2.5 and angles.max() > 2.5  # both sides, near hanging
     assert np.abs([o[2] for o in starts]).max() <= C.RESET_MAX_SPEED
+
+
+def test_the_hero_rule_picks_the_start_nearest_hanging_from_the_starts_alone():
+    env = PendulumEnv()
+    seeds = list(range(1000, 1010))
+    from_top = []
+    for seed in seeds:
+        env.reset(seed)
+        from_top.append(abs(env.angle))
+    index, rule = lowest_start(seeds)
+    assert from_top[index] == max(from_top) and from_top[index] > 2.5
+    assert "hanging" in rule
+    assert lowest_start(seeds[::-1])[0] == len(seeds) - 1 - index
 
 
 def test_an_episode_is_truncated_at_its_time_limit_and_never_terminated():
@@ -154,3 +169,8 @@ def test_the_hand_written_swing_up_balances_where_doing_nothing_never_does():
         assert np.mean([s["episode_return"] for s in runs[name]]) < np.mean(
             [s["episode_return"] for s in swing]
         )
+
+
+@pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.package)
+def test_a_robots_outcome_and_live_rules_agree_on_whether_episodes_end_early(robot):
+    assert robot.outcome.terminates == (robot.page.live.ending != "truncation")

@@ -17,6 +17,7 @@ import pytest
 from build_site.regions import parse_regions
 from common.diagnostics import Diagnostics
 from common.envs import robot_for_dir
+from common.envs.pendulum import lowest_start
 from common.envs.pendulum.baselines import BASELINES
 from common.formats import run_record
 
@@ -66,8 +67,18 @@ def test_a_tiny_run_leaves_a_record_judged_by_the_pendulums_outcome(tiny_run):
         rows = list(csv.DictReader(f))
     assert tuple(rows[0]) == run_record.curve_columns("upright_time")
     assert [int(r["step"]) for r in rows] == [200, 400]
-    first_start = record["final"]["per_start"][0]
-    assert float(rows[-1]["hero_upright_time"]) == first_start["upright_time"]
+    curve_seeds = [int(r["seed"]) for r in record["final"]["per_start"]][:2]
+    index, rule = lowest_start(curve_seeds)
+    hero = record["final"]["per_start"][index]
+    assert record["hero"]["seed"] == record["evaluation"]["hero_seed"] == hero["seed"]
+    assert record["evaluation"]["hero_rule"] == f"{rule}, fixed before training"
+    assert record["hero"]["summary"] == hero
+    assert float(rows[-1]["hero_upright_time"]) == hero["upright_time"]
+
+
+def test_a_pendulum_log_counts_no_falls_it_cannot_have(tiny_run):
+    log = (tiny_run / run_record.LOG_FILE).read_text()
+    assert "upright" in log and "stays up" not in log
 
 
 def test_the_exported_actor_replays_its_hero_episode(tiny_run):

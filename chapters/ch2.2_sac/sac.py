@@ -41,7 +41,14 @@ from torch.distributions import Normal
 
 from common import flags
 from common.atomic import atomic_write_text
-from common.envs.pendulum import ACT_DIM, OBS_DIM, PendulumEnv, env_spec, evaluate_many
+from common.envs.pendulum import (
+    ACT_DIM,
+    OBS_DIM,
+    PendulumEnv,
+    env_spec,
+    evaluate_many,
+    lowest_start,
+)
 from common.envs.pendulum.baselines import baseline_summaries
 from common.envs.pendulum.rollout import record_rollout
 from common.flags import AT_LEAST_0, AT_LEAST_1, POSITIVE, SEED, UNIT, flag
@@ -404,6 +411,7 @@ def measures(cfg: Config) -> Measures:
         record=record,
         baselines=baseline_summaries,
         env_dir=ENV_DIR,
+        hero_start=lowest_start,
     )
 
 

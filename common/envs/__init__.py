@@ -182,6 +182,7 @@ ROBOTS = (
             "balances",
             kinds.DURATION,
             "time upright",
+            terminates=False,
         ),
         RobotPage(
             "pendulum",

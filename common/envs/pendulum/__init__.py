@@ -2,7 +2,7 @@
 
 from .config import ACT_DIM, OBS_DIM
 from .env import EpisodeOver, PendulumEnv
-from .evaluate import EpisodeStats, evaluate, evaluate_many
+from .evaluate import EpisodeStats, evaluate, evaluate_many, lowest_start
 from .spec import env_spec
 
 __all__ = [
@@ -14,4 +14,5 @@ __all__ = [
     "env_spec",
     "evaluate",
     "evaluate_many",
+    "lowest_start",
 ]

@@ -111,3 +111,17 @@ def evaluate_many(
             f"evaluate_many needs an env per seed: {len(envs)} envs, {len(seeds)} seeds"
         )
     return run_lockstep(policy, [EpisodeTally(e, s) for e, s in zip(envs, seeds)])
+
+
+def lowest_start(seeds: list[int]) -> tuple[int, str]:
+    """The hero rule of a pendulum run: of the held-out starts, the one that begins
+    nearest to hanging straight down, read from the starts alone before any training.
+    The first start may begin near the top, where a replay shows a pole standing still;
+    the lowest one shows the whole task, the swings that pump energy in, the catch and
+    the balance."""
+    env = PendulumEnv()
+    distances = []
+    for seed in seeds:
+        env.reset(seed)
+        distances.append(abs(env.angle))
+    return int(np.argmax(distances)), "the held-out start nearest hanging straight down"
