@@ -40,6 +40,39 @@ class Travel:
 
 
 @dataclass(frozen=True)
+class Live:
+    """How the page's player runs the robot's env live (build_site/static/player-sim.js)
+    and what it shows of it, recorded and live (player.py, player.js, player.html):
+    each field names rules written there after the env's own Python, so a robot whose
+    env works like one already there needs only a row here, and a new kind of env one
+    rule there."""
+
+    action: str
+    """How an action becomes ctrl: "servo_targets" (the spec's default_pose plus
+    action_scale times the clipped action) or "torque" (ctrl = the clipped action)."""
+    reset: str
+    """How a seed other than the recorded one starts (from mulberry32, not numpy):
+    "crouch_jitter" (the spec's reset height and default pose, each joint jittered) or
+    "angle_draw" (the first joint's angle uniform on the circle, its velocity uniform
+    in +-the spec's reset max_speed)."""
+    ending: str
+    """What ends an episode before episode_steps: "fall" (the spec's fall rule) or
+    "truncation" (nothing does)."""
+    trace: str
+    """The per-state trace (one of the Robot's traces) the live loop reports each step,
+    as the recorded rollout has it."""
+    readouts: tuple[str, ...]
+    """What the player reads out beside the step, recorded and live: "distance" and
+    "speed" (the root body's travel along x and its forward velocity) or "angle" (the
+    trace of that name, in degrees)."""
+    controls: tuple[str, ...] = ()
+    """What the reader may do to the live body besides reset: "shove" (the spec's
+    shove), "mass" (the torso's mass scale)."""
+    gait: bool = False
+    """Whether the player draws a gait strip (each of the spec's feet in stance)."""
+
+
+@dataclass(frozen=True)
 class RobotPage:
     """What the site shows of a robot that its env spec does not say."""
 
@@ -61,6 +94,8 @@ class RobotPage:
     scripted controller's colour."""
     skill: str
     """What the learned policy does, as a noun, for captions ("gait")."""
+    live: Live
+    """How the player runs it live and what it reads out."""
     scripted: str | None = None
     """The baseline a person wrote by hand, which the page compares the learned policy
     with."""
@@ -121,6 +156,15 @@ ROBOTS = (
                 Baseline("trot", "the scripted trot", "scripted trot"),
             ),
             skill="gait",
+            live=Live(
+                "servo_targets",
+                "crouch_jitter",
+                "fall",
+                "torso_x",
+                ("distance", "speed"),
+                controls=("shove", "mass"),
+                gait=True,
+            ),
             scripted="trot",
             bars_from="the start line",
         ),
@@ -138,6 +182,7 @@ ROBOTS = (
             "balances",
             kinds.DURATION,
             "time upright",
+            terminates=False,
         ),
         RobotPage(
             "pendulum",
@@ -150,6 +195,7 @@ ROBOTS = (
                 Baseline("swing_up", "the energy pump with a PD catch", "swing-up"),
             ),
             skill="swing-up",
+            live=Live("torque", "angle_draw", "truncation", "angle", ("angle",)),
             scripted="swing_up",
         ),
         ("angle",),
