@@ -9,4 +9,5 @@ description: >
   measured by the code the page shows, and every trained policy runs live in your browser.
 repository: null
 chapters:
+  - ch2.2_sac
   - ch2.5_walk

@@ -4,9 +4,12 @@
 artifacts: policies/ch2.2_sac
 seed_runs: [run.json, seeds/seed1/run.json, seeds/seed2/run.json]
 claims:
-- id: hero-is-the-first-start
-  text: the hero episode is the first held-out start, a rule fixed before training
-  expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
+- id: the-hero-is-one-of-the-held-out-starts
+  text: the hero episode is one of the held-out starts, replayed as the evaluation measured it
+  expr: run.hero.seed == run.evaluation.hero_seed and any(s == run.hero.summary for s in run.final.per_start)
+- id: the-hero-start-is-among-the-slowest-to-get-up
+  text: almost every other start gets up sooner
+  expr: run.hero.rank_by_distance >= run.hero.of - 1
 - id: nothing-terminates
   text: the pendulum cannot fall, so every episode runs to its time limit
   expr: >-
@@ -33,3 +36,13 @@ claims:
 - id: ex1-tuned-a-little-ahead
   text: pooled over every start of every seed, the tuned temperature balances a little longer than the fixed one
   expr: 0 < exercise_runs.ex1.upright_gap.mean < 1
+- id: ex1-tuned-ahead-on-every-seed
+  text: the tuned temperature is ahead on each of the three seeds
+  expr: >-
+    len(exercise_runs.ex1.arms.tuned) == 3
+    and exercise_runs.ex1.arms.tuned[0].seed == exercise_runs.ex1.arms.fixed[0].seed
+    and exercise_runs.ex1.arms.tuned[1].seed == exercise_runs.ex1.arms.fixed[1].seed
+    and exercise_runs.ex1.arms.tuned[2].seed == exercise_runs.ex1.arms.fixed[2].seed
+    and exercise_runs.ex1.arms.tuned[0].final.upright_time.mean > exercise_runs.ex1.arms.fixed[0].final.upright_time.mean
+    and exercise_runs.ex1.arms.tuned[1].final.upright_time.mean > exercise_runs.ex1.arms.fixed[1].final.upright_time.mean
+    and exercise_runs.ex1.arms.tuned[2].final.upright_time.mean > exercise_runs.ex1.arms.fixed[2].final.upright_time.mean

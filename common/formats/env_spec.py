@@ -19,6 +19,7 @@ KINDS = {
     "control_period": k.SECONDS,
     "substeps": k.COUNT,
     "episode_steps": k.STEPS,
+    "upright_within": k.RADIANS,
     "reset": {"height": k.METRES, "joint_jitter": k.RADIANS},
     "fall": {"min_height": k.METRES, "min_upright": k.NUMBER},
     "shove": {"force_n": k.NEWTONS, "control_steps": k.STEPS},

@@ -19,7 +19,8 @@
     {{ exercise_runs.ex1.upright_gap.mean }}, with a 95% bootstrap interval from
     {{ exercise_runs.ex1.upright_gap.low }} to {{ exercise_runs.ex1.upright_gap.high }}
     over those episodes; the interval treats every start as independent, and the three
-    seeds are the real sample size. Both arms balance on every seed. A fixed alpha goes
+    seeds are the real sample size: the tuned temperature is ahead on each of them, and
+    both arms balance on every one. A fixed alpha goes
     on paying for randomness the task stops needing once the pole is up; a tuned one is
     free to lower that price. On a task this small the difference is a fraction of a
     second, but the tuned temperature is one knob fewer to set by hand for every new
