@@ -9,6 +9,7 @@ page.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from jinja2 import Environment
@@ -47,7 +48,8 @@ def _picture(ch: Chapter, figures: FigureCache, diags: Diagnostics) -> Markup | 
             ch.md_path, 1, "artifact-malformed", f"cannot draw the hero poster: {e}"
         )
         return None
-    return Markup(suffix_ids(svg, f"-card-{ch.name}"))
+    card = re.sub(r"[^A-Za-z0-9_-]", "-", ch.name)  # ch2.2_sac -> ch2-2_sac
+    return Markup(suffix_ids(svg, f"-card-{card}"))
 
 
 def _headline(ch: Chapter, diags: Diagnostics) -> str | None:

@@ -76,7 +76,11 @@ def suffix_ids(svg: str, suffix: str) -> str:
     """The SVG with every id it defines, and every reference to one, ending in `suffix`.
 
     For a poster shown twice on a page (ids must stay unique): `id="x"`, `#x` in `href`
-    and `url(#x)`, and the names in `aria-labelledby` all follow."""
+    and `url(#x)`, and the names in `aria-labelledby` all follow. The suffix must be
+    letters, digits, `_` and `-`: a poster's own <style> selects by `#id`, where a `.`
+    would start a class name and void the rule (the drawing loses its strokes)."""
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", suffix):
+        raise ValueError(f"id suffix {suffix!r} must be letters, digits, _ and -")
     ids = set(re.findall(r'\bid="([^"]+)"', svg))
 
     def rename(m: re.Match) -> str:

@@ -13,6 +13,7 @@ from build_site.derived import KINDS
 from build_site.markdown import SHORT_CODE, make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
+from build_site.svg import suffix_ids
 from build_site.values import (
     FORMATS,
     ValueUnformatted,
@@ -395,3 +396,16 @@ def test_short_inline_code_stays_whole_and_a_long_path_may_break():
     assert '<code class="whole">--resume</code>' in html
     assert f"<code>{long_path}</code>" in html
     assert '<code class="whole">a&lt;b</code>' in html
+
+
+def test_suffix_ids_follows_every_reference_and_refuses_a_css_breaking_suffix():
+    svg = (
+        '<svg id="a" aria-labelledby="a-t b"><style>#a line{stroke:red}</style>'
+        '<title id="a-t">t</title><use href="#a-t"/><rect fill="url(#a)"/></svg>'
+    )
+    out = suffix_ids(svg, "-card-ch2-2_sac")
+    assert 'id="a-card-ch2-2_sac"' in out and "#a-card-ch2-2_sac line" in out
+    assert 'aria-labelledby="a-t-card-ch2-2_sac b"' in out
+    assert 'href="#a-t-card-ch2-2_sac"' in out and "url(#a-card-ch2-2_sac)" in out
+    with pytest.raises(ValueError, match="letters, digits"):
+        suffix_ids(svg, "-card-ch2.2_sac")  # `#a-card-ch2.2_sac` voids the style
