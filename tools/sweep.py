@@ -972,7 +972,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="a walk.py flag every run gets (repeatable)",
+        help="a flag of the trainer every run gets (repeatable)",
     )
     p.add_argument(
         "--grid",
@@ -998,7 +998,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         help="runs at a time (default: one per core, at most one per run)",
     )
     p.add_argument(
-        "--threads", type=int, help="--threads of each walk.py (default: cores // jobs)"
+        "--threads", type=int, help="--threads of each run (default: cores // jobs)"
     )
     p.add_argument(
         "--resume",
