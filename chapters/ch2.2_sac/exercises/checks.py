@@ -12,42 +12,27 @@ is asserted.
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from measure import balances, describe, finished_runs, measure, train  # noqa: E402
 
-from common.exercise_runs import NoRuns, shown  # noqa: E402
-
-SMOKE = os.environ.get("ZERO2ROBOT_EXERCISE_SMOKE") == "1"
+from common.exercise_checks import SMOKE  # noqa: E402
+from common.exercise_checks import runs_to_judge as find_runs  # noqa: E402
 
 
 def runs_to_judge(name: str, tmp_path_factory) -> list[dict]:
     """The reader's runs of exercise `name` (smoke mode: a tiny sweep trained now)."""
-    if SMOKE:
-        records, _ = train(name, tmp_path_factory.mktemp(f"{name}-smoke"), smoke=True)
-    else:
-        try:
-            records, missing = finished_runs(name), None
-        except NoRuns as e:
-            missing = str(e)
-        if missing:  # failed outside the except block: one message, no traceback
-            pytest.fail(f"{name}: cannot judge the runs:\n{missing}", pytrace=False)
-    folders = ", ".join(shown(r["out_dir"]) for r in records)
-    print(f"\n{name}: judging the runs in {folders}")
-    return records
+    return find_runs(name, finished_runs, train, tmp_path_factory)
 
 
 def test_ex1_tuned_against_fixed_temperature(tmp_path_factory):
     """Both arms must balance on every seed; the gap, with its interval, is to
     interpret."""
     data = measure("ex1", runs_to_judge("ex1", tmp_path_factory))
-    print(describe(data))
+    print(describe("ex1", data))
     if not SMOKE:
         for arm, runs in data["arms"].items():
             assert all(balances(r) for r in runs), f"a {arm} seed does not balance"

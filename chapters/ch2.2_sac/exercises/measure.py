@@ -72,7 +72,7 @@ def measure(name: str, records: list[dict]) -> dict:
     }
 
 
-def describe(data: dict) -> str:
+def describe(name: str, data: dict) -> str:
     """The lines a check or the recording step prints about what it measured."""
     lines = []
     for arm, runs in data["arms"].items():

@@ -17,38 +17,20 @@ folder and judge that: the pipeline is proven end to end but no science is asser
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from measure import describe, finished_runs, measure, train, walks  # noqa: E402
 
-from common.exercise_runs import NoRuns, shown  # noqa: E402
-
-SMOKE = os.environ.get("ZERO2ROBOT_EXERCISE_SMOKE") == "1"
+from common.exercise_checks import SMOKE  # noqa: E402
+from common.exercise_checks import runs_to_judge as find_runs  # noqa: E402
 
 
 def runs_to_judge(name: str, tmp_path_factory) -> list[dict]:
     """The reader's runs of exercise `name` (smoke mode: a tiny sweep trained now)."""
-    if SMOKE:
-        records, _ = train(name, tmp_path_factory.mktemp(f"{name}-smoke"), smoke=True)
-    else:
-        try:
-            records, missing = finished_runs(name), None
-        except NoRuns as e:
-            missing = str(e)
-        if missing:  # failed outside the except block: one message, no traceback
-            pytest.fail(f"{name}: cannot judge the runs:\n{missing}", pytrace=False)
-    folders = ", ".join(shown(r["out_dir"]) for r in records)
-    budget = (
-        "smoke budget" if SMOKE else f"{records[0]['total_steps']} env steps per run"
-    )
-    print(f"\n{name}: {budget}; judging the runs in {folders}")
-    return records
+    return find_runs(name, finished_runs, train, tmp_path_factory)
 
 
 def test_ex1_multi_seed_emergence(tmp_path_factory):

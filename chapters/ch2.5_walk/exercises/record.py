@@ -12,30 +12,15 @@ this: their check (checks.py) judges their own runs and writes nothing.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from measure import AUTHOR_RUNS, describe, measure, train, write_results  # noqa: E402
+import measure  # noqa: E402
 
-from common.exercise_runs import shown  # noqa: E402
-
-EXERCISES = ("ex1", "ex2")
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("exercises", nargs="+", choices=EXERCISES, help="which to record")
-    args = p.parse_args(argv)
-    for name in args.exercises:
-        records, cost = train(name, AUTHOR_RUNS)
-        data = measure(name, records)
-        print(f"{name}:\n{describe(name, data)}")
-        print(f"wrote {shown(write_results(name, data, cost))}")
-    return 0
-
+from common.exercise_checks import record_main  # noqa: E402
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    description = __doc__.split("\n\n")[0]
+    raise SystemExit(record_main(description, ("ex1", "ex2"), measure))
