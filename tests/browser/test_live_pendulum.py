@@ -15,6 +15,7 @@ import numpy as np
 import onnxruntime as ort
 import pytest
 from test_build_pendulum_chapter import CHAPTER, make_course
+from test_build_support import REPO_ROOT
 
 from build_site import player, write
 from common.envs.pendulum import PendulumEnv
@@ -262,3 +263,38 @@ def test_live_plays_the_pendulum_and_reads_out_the_live_angle(live_page):
     )
     assert got["mode"] == "live" and got["shown"] == got["step"] > 10
     assert got["angle"] == got["sim"]
+
+
+@pytest.fixture(scope="module")
+def real_chapter(tmp_path_factory) -> dict:
+    """Chapter 2.2 as the course builds it, from its committed reference run."""
+    site = tmp_path_factory.mktemp("real-site")
+    diags = write.build(REPO_ROOT, site, strict=True)
+    assert not diags.failed(strict=True), diags.report()
+    art = REPO_ROOT / "policies" / "ch2.2_sac"
+    return {
+        "url": (site / "ch2.2_sac" / "index.html").as_uri(),
+        "rollout": json.loads((art / "hero_rollout.json").read_text()),
+    }
+
+
+def test_live_replays_the_real_chapters_hero_in_closed_loop(new_page, real_chapter):
+    """The committed actor, in the loop on the page's MuJoCo from the hero's start,
+    against the episode Python recorded: the whole swing-up, not a tiny fixture's."""
+    page, _ = new_page()
+    open_player(page, real_chapter["url"])
+    go_live(page)
+    rollout = real_chapter["rollout"]
+    got = page.evaluate(
+        """async (n) => { const s = Z2RPlayer.players[0].sim;
+        s.reset(s.policy.initial.seed); return await s.run(n); }""",
+        rollout["steps"] + 1,
+    )
+    trace, recorded = np.array(got), np.array(rollout["angle"][1:])
+    assert trace.shape == recorded.shape
+    err = np.abs(trace - recorded).max()
+    print(f"\nchapter 2.2's hero, live vs recorded: worst angle error {err:.1e} rad")
+    assert err < 1e-6, f"the live angle parts from Python's by {err:.1e} rad"
+    within = rollout["spec"]["upright_within"]
+    seconds = (np.abs(trace) <= within).sum() * rollout["spec"]["control_period"]
+    assert seconds == pytest.approx(rollout["summary"]["upright_time"])
