@@ -316,8 +316,11 @@ def _directive(page: _Page, d: Directive, found: Scan) -> str | None:
         return None
     if kind.needs_artifacts and (ch.artifacts is None or ch.mjcf is None):
         return None  # the artifacts' problems are reported already
-    above = [lvl for lvl, line in found.headings if line < d.line]
-    level = min(6, max(above, default=1) + 1)
+    # one level under the section the directive sits in: the nearest heading above it
+    above = [
+        lvl for lvl, line in sorted(found.headings, key=lambda h: h[1]) if line < d.line
+    ]
+    level = min(6, (above[-1] if above else 1) + 1)
     return kind.render(page, d, level)
 
 

@@ -424,6 +424,26 @@ def test_colab_says_soon_without_a_repository(tmp_path, warm_cache):
     assert not (tmp_path / "site" / "ch0_fixture" / "ch0_fixture.ipynb").exists()
 
 
+def test_a_directives_headings_sit_one_level_under_its_own_section(
+    tmp_path, warm_cache
+):
+    """The exercises and the colophon under a `##` that follows a `###` elsewhere are
+    `h3`: one under the nearest heading above, not under the deepest one so far."""
+    root = copy_course(tmp_path / "course", warm_cache)
+    md = root / CHAPTER / "chapter.md"
+    edit(md, "## Pushed and loaded", "## Pushed and loaded\n\n### Loaded")
+    diags = write.build(root, tmp_path / "site", strict=True)
+    assert not diags.failed(True), diags.report()
+    dom = parse_html((tmp_path / "site" / "ch0_fixture" / "index.html").read_text())
+    ids = {"exercise-ex1-title", "colophon-heading", "loaded"}
+    levels = {h.attrs["id"]: h.tag for h in dom.iter() if h.attrs.get("id") in ids}
+    assert levels == {
+        "loaded": "h3",
+        "exercise-ex1-title": "h3",
+        "colophon-heading": "h3",
+    }
+
+
 def test_a_failed_build_leaves_the_previous_site_intact(tmp_path, warm_cache):
     root = copy_course(tmp_path / "course", warm_cache)
     site = tmp_path / "site"

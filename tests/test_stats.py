@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from common.envs import robot_for_dir
 from common.stats import (
     BOOTSTRAP_SEED,
     CONFIDENCE,
@@ -134,7 +135,19 @@ def test_every_committed_aggregate_re_derives_from_its_starts():
     """The run records' Aggregates are what common/stats.py makes of their per-start
     results today: a change to the statistics shows here, not as a stale page."""
     records = sorted((REPO / "policies").rglob("run.json"))
-    found = [a for path in records for a in aggregates_in(json.loads(path.read_text()))]
-    assert len(records) >= 3 and len(found) >= 3 * len(records)
-    for a in found:
-        assert aggregate(a["per_start"]) == a
+    found = []
+    for path in records:
+        record = json.loads(path.read_text())
+        measures = robot_of(record).outcome.measures
+        found += [(a, measures) for a in aggregates_in(record)]
+    assert len(records) >= 6 and len(found) >= 3 * len(records)
+    for a, measures in found:
+        assert aggregate(a["per_start"], measures) == a
+
+
+def robot_of(record: dict):
+    """The robot a run record's run trained: the env folder its hashes name."""
+    hashed = [Path(p) for p in record["sha256"] if p.startswith("common/envs/")]
+    envs = {Path(*p.parts[:3]) for p in hashed}
+    assert len(envs) == 1, envs
+    return robot_for_dir(envs.pop())
