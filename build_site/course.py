@@ -21,10 +21,9 @@ from typing import get_args, get_origin, get_type_hints
 from common.diagnostics import Diagnostics
 
 from .artifacts import Artifacts, check_fresh, load_artifacts
+from .chapter_figures import ChapterFigure, Measured, load_modules, measure
 from .claims import ClaimInvalid, evaluate_claim
-from .derived import DERIVED, chapter_namespace
-from .robustness import Robustness, load_robustness
-from .robustness import check_fresh as check_robustness_fresh
+from .derived import DERIVED, KINDS, chapter_namespace, kinds_with
 from .sources import (
     INVALID,
     LineDict,
@@ -51,9 +50,9 @@ FRONT_MATTER = {
 WALLCLOCK_HEADER = ["tier", "machine", "command", "run_record"]
 """`machine` describes a pending tier; a measured one (with a run_record) reads it
 there."""
-META_KEYS = ("artifacts", "seed_runs", "claims")
+META_KEYS = ("artifacts", "seed_runs", "claims", "figures")
 """What an author writes in meta.yaml; every number comes from the artifacts
-(derived.py)."""
+(derived.py). `figures` names the chapter's own figure modules (chapter_figures.py)."""
 _REPOSITORY = re.compile(r"^(?:github\.com/)?([A-Za-z0-9_.-]+)/([A-Za-z0-9_.-]+)$")
 """`<owner>/<name>` of a GitHub repository, `github.com/` in front or not."""
 _SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -101,8 +100,13 @@ class Chapter:
     meta_path: Path | None = None
     meta: dict = field(default_factory=dict)
     artifacts: Artifacts | None = None
-    robustness: Robustness | None = None
-    """The artifacts folder's robustness.json, when it has one that reads."""
+    figures: dict[str, ChapterFigure] = field(default_factory=dict)
+    """The chapter's own figures (meta.yaml `figures`), by name."""
+    figures_complete: bool = True
+    """False when a module meta.yaml names could not be used (reported): a figure it
+    may have drawn is then no error of its own."""
+    measured: dict[str, Measured] = field(default_factory=dict)
+    """Each own figure's file in the artifacts folder, where there is one that reads."""
     mjcf: Path | None = None
     wallclock_path: Path | None = None
     wallclock: list[dict] | None = None
@@ -111,6 +115,8 @@ class Chapter:
     lock_path: Path | None = None
     lock_text: str | None = None
     namespace: dict = field(default_factory=dict)
+    kinds: dict = field(default_factory=lambda: KINDS)
+    """The kind of every number in the namespace, the own figures' data's included."""
 
     @property
     def title(self) -> str:
@@ -205,8 +211,9 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
 def load_chapter(
     root: Path, folder: Path, diags: Diagnostics, loaded: dict | None = None
 ) -> Chapter:
-    """One chapter folder; `loaded` (artifacts folder -> what load_artifacts gave) is
-    shared by a course's chapters, so a run two chapters read is reported on once."""
+    """One chapter folder; `loaded` (artifacts folder -> what load_artifacts gave, and
+    the own figures' files, chapter_figures.measure) is shared by a course's chapters,
+    so a run two chapters read is reported on once."""
     ch = Chapter(name=folder.name, folder=folder, md_path=folder / "chapter.md")
     _read_page(ch, diags)
     _read_meta(root, ch, diags, {} if loaded is None else loaded)
@@ -335,6 +342,7 @@ def _read_meta(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict) -> Non
                 "schema",
                 f"unknown key `{key}`: meta.yaml holds {', '.join(META_KEYS)}",
             )
+    ch.figures, ch.figures_complete = load_modules(ch.folder, meta, path, diags)
     folder = (root / meta["artifacts"]).resolve()
     if not folder.is_relative_to(root.resolve()):
         diags.error(
@@ -354,44 +362,37 @@ def _read_meta(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict) -> Non
         return
     first = folder not in loaded  # a folder two chapters read is read and checked once
     if first:
-        artifacts, _ = load_artifacts(root, folder, diags)
-        robustness = load_robustness(folder, diags)
-        if robustness is not None:
-            check_robustness_fresh(root, robustness, diags)
-        loaded[folder] = artifacts, robustness
-    ch.artifacts, ch.robustness = loaded[folder]
+        loaded[folder], _ = load_artifacts(root, folder, diags)
+    ch.artifacts = loaded[folder]
+    for name, fig in ch.figures.items():
+        measured = measure(fig, folder, diags, loaded)
+        if measured is not None:
+            ch.measured[name] = measured
     if ch.artifacts is None:
         return
     if first:
         check_fresh(root, ch.artifacts, diags)
     ch.mjcf = ch.artifacts.mjcf
     ch.namespace = chapter_namespace(meta, path, ch.folder, ch.artifacts, diags)
-    if ch.robustness is not None:
-        ch.namespace["robustness"] = ch.robustness.data
-    _attach_seed_grids(root, ch, diags, loaded)
+    ch.namespace.update({name: m.data for name, m in ch.measured.items()})
+    ch.kinds = kinds_with({name: fig.kinds for name, fig in ch.figures.items()})
+    _attach_seed_figures(ch, diags, loaded)
     _check_claims(ch, diags)
 
 
-def _attach_seed_grids(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict):
-    """Each seed run's robustness.json, where its folder has one, as
-    `seeds[i].robustness`: one seed's grid is one draw of training's luck, and a claim
-    about robustness can read them all. The reference run's grid is the chapter's
-    own."""
+def _attach_seed_figures(ch: Chapter, diags: Diagnostics, loaded: dict):
+    """Each own figure's file in each seed run's folder, where it has one, as
+    `seeds[i].<name>`: one seed's result is one draw of training's luck, and a claim
+    can read them all. The reference run's is the chapter's own."""
     for entry in ch.namespace.get("seeds") or []:
         folder = (ch.artifacts.folder / entry["run_record"]).parent.resolve()
-        if folder == ch.artifacts.folder.resolve():
-            grid = ch.robustness
-        else:
-            key = ("robustness", folder)  # read and checked once, as artifacts are
-            if key not in loaded:
-                loaded[key] = load_robustness(folder, diags)
-                if loaded[key] is not None:
-                    check_robustness_fresh(
-                        root, loaded[key], diags, entry["actor_sha256"]
-                    )
-            grid = loaded[key]
-        if grid is not None:
-            entry["robustness"] = grid.data
+        for name, fig in ch.figures.items():
+            if folder == ch.artifacts.folder.resolve():
+                measured = ch.measured.get(name)
+            else:
+                measured = measure(fig, folder, diags, loaded, entry["actor_sha256"])
+            if measured is not None:
+                entry[name] = measured.data
 
 
 def _check_claims(ch: Chapter, diags: Diagnostics) -> None:

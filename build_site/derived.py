@@ -13,16 +13,16 @@ the builder computes the namespace from them on every build. What a page can nam
                      gait_emergence_step, the robot's Outcome verb (`walks`,
                      `balances`: its final mean past the Outcome's level), final (an
                      Aggregate), actor_sha256
-                     (as the record names it), and robustness where that run's
-                     folder has a robustness.json (build_site/course.py attaches it)
+                     (as the record names it), and each of the chapter's own
+                     figures' data (below) where that run's folder has its file
     seeds_pooled     an Aggregate over every held-out episode of every seed's final
                      policy
     training_curve   evals, evals_with_falls, evals_after_emergence,
                      walking_evals_after_emergence (evaluations past the Outcome's
                      level; the name is the quadruped's, kept for chapter 2.5)
     exercise_runs    each exercises/results/<id>.json, as the exercise checks wrote it
-    robustness       the artifacts' robustness.json, when there is one
-                     (build_site/robustness.py)
+    <NAME>           each of the chapter's own figures (meta.yaml `figures`,
+                     build_site/chapter_figures.py): the reference run's file, read
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ import json
 from pathlib import Path
 
 from common.diagnostics import Diagnostics
-from common.formats import env_spec, exercise, robustness, run_record
+from common.formats import env_spec, exercise, run_record
 from common.formats import kinds as k
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
@@ -48,7 +48,6 @@ DERIVED = (
     "seeds_pooled",
     "training_curve",
     "exercise_runs",
-    "robustness",
 )
 """Names the builder owns; meta.yaml may not define them."""
 KINDS = {
@@ -68,7 +67,6 @@ KINDS = {
             "seed": k.ID,
             "gait_emergence_step": k.STEPS,
             "final": AGGREGATE_KINDS,
-            "robustness": robustness.KINDS,
         }
     ],
     "seeds_pooled": AGGREGATE_KINDS,
@@ -79,11 +77,18 @@ KINDS = {
         "walking_evals_after_emergence": k.COUNT,
     },
     "exercise_runs": {k.ANY_KEY: exercise.KINDS},
-    "robustness": robustness.KINDS,
 }
 """The kind of every number in the namespace: each artifact's from its format
 (common/formats/), the derived ones' here. The page formats a value by it
 (build_site/values.py)."""
+
+
+def kinds_with(own: dict[str, dict]) -> dict:
+    """KINDS with a chapter's own figures' (name -> the kinds of its data), where
+    course.py puts their data: at the top, and in each seed's entry."""
+    if not own:
+        return KINDS
+    return {**KINDS, **own, "seeds": [{**KINDS["seeds"][0], **own}]}
 
 
 def chapter_namespace(

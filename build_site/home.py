@@ -17,7 +17,6 @@ from markupsafe import Markup
 from common.diagnostics import Diagnostics
 
 from .course import Chapter, Course
-from .derived import KINDS
 from .figures import FigureCache, poster
 from .sources import line_of
 from .svg import suffix_ids
@@ -56,7 +55,7 @@ def _headline(ch: Chapter, diags: Diagnostics) -> str | None:
         return None  # none asked for, or meta.yaml/the artifacts are reported already
     line = line_of(headline, "value", line_of(ch.front, "headline"))
     try:
-        return lookup_text(ch.namespace, KINDS, headline["value"])
+        return lookup_text(ch.namespace, ch.kinds, headline["value"])
     except (ValueUnknown, ValueUnformatted) as e:
         code = "value-unknown" if isinstance(e, ValueUnknown) else "value-unformatted"
         diags.error(ch.md_path, line, code, f"headline {headline['value']!r}: {e}")

@@ -15,7 +15,6 @@ import json
 import re
 
 from .course import Chapter, Course
-from .derived import KINDS
 from .markdown import make_markdown
 from .values import ValueUnformatted, ValueUnknown, lookup_text
 
@@ -33,9 +32,9 @@ def colab_url(course: Course, ch: Chapter) -> str | None:
     return f"https://colab.research.google.com/github/{slug}/blob/{course.site_branch}/{ch.name}/{notebook_name(ch)}"
 
 
-def markdown_with_values(text: str, namespace: dict) -> str:
+def markdown_with_values(text: str, namespace: dict, kinds: dict) -> str:
     """Markdown with each `{{ path }}` that the page reads as a value replaced by its
-    formatted text.
+    text, formatted by its kind in `kinds`.
 
     Which braces are values is the page's parser's call (never in code spans or code
     blocks, never after a backslash), so each candidate is tagged with its index, the
@@ -52,7 +51,7 @@ def markdown_with_values(text: str, namespace: dict) -> str:
         out.append(text[pos : m.start()])
         try:
             out.append(
-                lookup_text(namespace, KINDS, m[1].strip()) if i in values else m[0]
+                lookup_text(namespace, kinds, m[1].strip()) if i in values else m[0]
             )
         except (ValueUnknown, ValueUnformatted):
             out.append(m[0])  # the page build reports it
@@ -107,7 +106,7 @@ def notebook_json(course: Course, ch: Chapter) -> str:
         ]
     for ex in ch.exercises or []:
         choices = "\n".join(f"{i}. {c}" for i, c in enumerate(ex.choices, start=1))
-        question = markdown_with_values(ex.question, ch.namespace)
+        question = markdown_with_values(ex.question, ch.namespace, ch.kinds)
         cells += [
             _cell(
                 "markdown",

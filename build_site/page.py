@@ -27,9 +27,9 @@ from common.diagnostics import Diagnostics
 from common.envs import robot_for_spec
 from common.formats import kinds
 
-from . import player, robustness
+from . import chapter_figures, player
+from .chapter_figures import ChapterFigure, Measured
 from .course import Chapter, Course
-from .derived import KINDS
 from .figures import FIGURES, FigureCache, poster
 from .markdown import Directive, Scan, check_headings, make_markdown, scan, value_html
 from .regions import Region, check_lock, parse_regions, read_lock
@@ -45,9 +45,6 @@ from .values import (
     resolve,
 )
 
-FIGURE_NAMES = (*FIGURES, "robustness")
-TABLE_NAMES = (*TABLES, "robustness")
-"""The robustness grid is its own artifact (robustness.py): drawn and tabled here."""
 _FORMATTER = HtmlFormatter(nowrap=True)
 
 
@@ -263,7 +260,11 @@ def _value_text(
         )
         return "none"
     try:
-        return format_kind(kind, value) if kind else format_at(KINDS, parts, value)
+        return (
+            format_kind(kind, value)
+            if kind
+            else format_at(page.chapter.kinds, parts, value)
+        )
     except ValueUnformatted as e:
         page.diags.error(file, line, "value-unformatted", f"{{{{ {path_text} }}}}: {e}")
         return None
@@ -475,21 +476,23 @@ def _unique_ids(page: _Page, name: str, svg: str) -> str:
 
 
 def _figure(page: _Page, d: Directive) -> str | None:
-    md = page.chapter.md_path
-    if not d.args or d.args[0] not in FIGURE_NAMES:
+    md, own = page.chapter.md_path, page.chapter.figures
+    names = (*FIGURES, *own)
+    if d.args and d.args[0] not in names and not page.chapter.figures_complete:
+        return None  # it may be the figure of a module that is reported already
+    if not d.args or d.args[0] not in names:
         page.diags.error(
             md,
             d.line,
             "directive-args",
             f"write `::: figure <name> [caption]` with a name among "
-            f"{', '.join(FIGURE_NAMES)}; "
+            f"{', '.join(names)}; "
             f"got {' '.join(d.args) or 'nothing'}",
         )
         return None
     name = d.args[0]
-    if name == "robustness":
-        grid = _robustness(page, d)
-        svg = _unique_ids(page, name, robustness.robustness_svg(grid)) if grid else None
+    if name in own:
+        svg = _own_poster(page, own[name], d)
     else:
         svg = _poster(page, name, d.line)
     if svg is None:
@@ -520,22 +523,27 @@ def _poster(page: _Page, name: str, line: int) -> str | None:
 
 def _table(page: _Page, d: Directive) -> str | None:
     md = page.chapter.md_path
-    if len(d.args) != 1 or d.args[0] not in TABLE_NAMES:
+    own = {n: f for n, f in page.chapter.figures.items() if f.has_table}
+    names = (*TABLES, *own)
+    if d.args and d.args[0] not in names and not page.chapter.figures_complete:
+        return None  # it may be the table of a module that is reported already
+    if len(d.args) != 1 or d.args[0] not in names:
         page.diags.error(
             md,
             d.line,
             "directive-args",
             f"write `::: table <name>` with a name among "
-            f"{', '.join(TABLE_NAMES)}; "
+            f"{', '.join(names)}; "
             f"got {' '.join(d.args) or 'nothing'}",
         )
         return None
-    if d.args[0] == "robustness":
-        grid = _robustness(page, d)
-        if grid is None:
+    if d.args[0] in own:
+        fig = own[d.args[0]]
+        measured = _measured(page, fig, d)
+        if measured is None:
             return None
-        table = robustness.robustness_table(grid)
-        return page.macros.data_table(table=table, name="robustness")
+        table = chapter_figures.table(fig, measured, page.diags, _during(page, d))
+        return page.macros.data_table(table=table, name=fig.name) if table else None
     try:
         table = make_table(d.args[0], page.chapter)
     except TableUnavailable as e:
@@ -546,20 +554,37 @@ def _table(page: _Page, d: Directive) -> str | None:
     return page.macros.data_table(table=table, name=d.args[0])
 
 
-def _robustness(page: _Page, d: Directive) -> robustness.Robustness | None:
-    """The chapter's robustness grid, or None after saying why it has none."""
+def _own_poster(page: _Page, fig: ChapterFigure, d: Directive) -> str | None:
+    """The SVG of one of the chapter's own figures (chapter_figures.py)."""
+    measured = _measured(page, fig, d)
+    if measured is None:
+        return None
+    svg = chapter_figures.poster(
+        fig, measured, page.figures, page.diags, _during(page, d)
+    )
+    return _unique_ids(page, fig.name, svg) if svg is not None else None
+
+
+def _measured(page: _Page, fig: ChapterFigure, d: Directive) -> Measured | None:
+    """The own figure's file in the artifacts folder, read, or None after saying why
+    there is none."""
     ch = page.chapter
-    path = ch.artifacts.path(robustness.FILE)
-    if ch.robustness is None and not path.is_file():
+    path = ch.artifacts.path(fig.file)
+    if fig.name not in ch.measured and not path.is_file():
         page.diags.error(
             ch.md_path,
             d.line,
             "artifact-missing",
-            f"`::: {d.name} robustness` needs {page.diags.rel(path)}: "
-            f"measure it with "
-            f"`{robustness.make_command(page.diags.rel(ch.folder))}`",
+            f"`::: {d.name} {fig.name}` needs {page.diags.rel(path)}: "
+            f"make it with `python {page.diags.rel(ch.folder)}/{fig.make}`",
         )
-    return ch.robustness  # a file that is there but unusable is reported already
+    return ch.measured.get(fig.name)  # one there but unusable is reported already
+
+
+def _during(page: _Page, d: Directive) -> str:
+    """Where a figure module was called from, for its error."""
+    where = f"{page.diags.rel(page.chapter.md_path)}:{d.line}"
+    return f"for `::: {d.name} {d.args[0]}` at {where}"
 
 
 def _exercises(page: _Page, d: Directive, level: int) -> str | None:

@@ -487,14 +487,22 @@ def test_a_no_change_rebuild_draws_nothing(tmp_path, monkeypatch):
     import build_site.hero
     import build_site.page
     import build_site.posters
+    from build_site.chapter_figures import ChapterFigure
 
     root = copy_course(tmp_path / "course")
     assert not write.build(root, tmp_path / "site", strict=True).failed(True)
-    # the four posters and the front page's thumbnail
-    assert len(list((root / ".cache" / "figures").glob("*.svg"))) == 5
+    # the four posters, the chapter's own (the robustness grid), the front page's card
+    assert len(list((root / ".cache" / "figures").glob("*.svg"))) == 6
 
     def no_drawing(*args, **kwargs):
         raise AssertionError("a poster was drawn although nothing changed")
+
+    call = ChapterFigure.call  # a chapter's figure module is run afresh each build
+    monkeypatch.setattr(
+        ChapterFigure,
+        "call",
+        lambda fig, hook, *a: no_drawing() if hook == "svg" else call(fig, hook, *a),
+    )
 
     for module, name in (
         (build_site.curve, "curve_svg"),

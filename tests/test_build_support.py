@@ -33,18 +33,25 @@ _DIAG = re.compile(
 )
 
 
+LINKS = ("common", f"{CHAPTER}/robustness_page.py")
+"""The fixture's links into the repo: the shared code, and chapter 2.5's own figure
+module, which the fixture chapter shows too."""
+
+
 def copy_course(dest: Path, warm_cache: Path | None = None) -> Path:
-    """A private copy of the fixture course at `dest` (its `common` link pointing at the
-    repo's)."""
+    """A private copy of the fixture course at `dest` (its LINKS pointing at the
+    repo's files)."""
     shutil.copytree(
         FIXTURE,
         dest,
         symlinks=True,
         ignore=shutil.ignore_patterns(".cache", "site", "__pycache__"),
     )
-    link = dest / "common"
-    link.unlink()
-    link.symlink_to(REPO_ROOT / "common", target_is_directory=True)
+    for rel in LINKS:
+        link = dest / rel
+        link.unlink()
+        target = (FIXTURE / rel).resolve()
+        link.symlink_to(target, target_is_directory=target.is_dir())
     if warm_cache is not None and warm_cache.is_dir():
         shutil.copytree(warm_cache, dest / ".cache" / "figures")
     return dest

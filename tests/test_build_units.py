@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from build_site.claims import ClaimInvalid, evaluate_claim
-from build_site.derived import KINDS
+from build_site.derived import KINDS, kinds_with
 from build_site.markdown import SHORT_CODE, make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
@@ -22,7 +22,7 @@ from build_site.values import (
     lookup_text,
 )
 from common.diagnostics import Diagnostics
-from common.formats import kinds
+from common.formats import kinds, robustness
 
 CLAIM_NS = {
     "reference_run": {
@@ -72,6 +72,11 @@ NS = {
 }
 
 
+NS_KINDS = kinds_with({"robustness": robustness.KINDS})
+"""NS's kinds: the builder's, and those of a chapter's own figure (chapter 2.5's
+grid) where course.py puts its data."""
+
+
 @pytest.mark.parametrize(
     "path,text",
     [
@@ -99,7 +104,7 @@ NS = {
     ],
 )
 def test_values_are_formatted_by_their_declared_kind(path, text):
-    assert lookup_text(NS, KINDS, path) == text
+    assert lookup_text(NS, NS_KINDS, path) == text
 
 
 @pytest.mark.parametrize(
@@ -377,11 +382,13 @@ def test_the_notebook_resolves_the_values_the_page_resolves():
     v = "{{ reference_run.final.forward_distance.mean }}"
     left_alone = f"`{v}` and \\{v}\n\n```\n{v}\n```\n\n    {v}\n"
     assert (
-        markdown_with_values(f"Seed 1: {v}.\n\n- in a list {v}\n\n{left_alone}", NS)
+        markdown_with_values(
+            f"Seed 1: {v}.\n\n- in a list {v}\n\n{left_alone}", NS, NS_KINDS
+        )
         == f"Seed 1: +1.200 m.\n\n- in a list +1.200 m\n\n{left_alone}"
     )
     assert (
-        markdown_with_values("{{ not.there }}", NS) == "{{ not.there }}"
+        markdown_with_values("{{ not.there }}", NS, NS_KINDS) == "{{ not.there }}"
     )  # the page build reports it
 
 

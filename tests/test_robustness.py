@@ -1,6 +1,8 @@
-"""The robustness grid (robustness.json): drawn as a JS-off poster and a table from
-the fixture's real measurements, refused with the file and line of what is wrong, and
-flagged stale when the actor or an env file it was measured on has changed."""
+"""The robustness grid (robustness.json), chapter 2.5's own figure
+(chapters/ch2.5_walk/robustness_page.py, which the fixture chapter links to): drawn as a
+JS-off poster and a table from the fixture's real measurements, refused with the file
+and line of what is wrong, and flagged stale when the actor or an env file it was
+measured on has changed."""
 
 from __future__ import annotations
 
@@ -16,18 +18,31 @@ from test_build_support import (
     ARTIFACTS,
     CHAPTER,
     FIXTURE,
+    REPO_ROOT,
     line_of,
     parse_html,
 )
 
 from build_site import write
-from build_site.robustness import load_robustness, stays_up
 from build_site.values import format_kind
 from common.diagnostics import Diagnostics
 from common.formats import kinds
 
 GRID = f"{ARTIFACTS}/robustness.json"
 MD = f"{CHAPTER}/chapter.md"
+CHAPTER_25 = REPO_ROOT / "chapters" / "ch2.5_walk"
+
+
+def chapter_module(name: str):
+    """A file of chapters/ch2.5_walk/, loaded as a module (the folder is no package)."""
+    spec = importlib.util.spec_from_file_location(name, CHAPTER_25 / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def stays_up(cell: dict) -> int:
+    return chapter_module("robustness_page").stays_up(cell)
 
 
 def grid(root: Path) -> dict:
@@ -226,11 +241,7 @@ def test_a_seed_runs_grid_is_stale_against_its_records_actor_hash(course):
 
 def robustness_script():
     """chapters/ch2.5_walk/robustness.py, loaded as a module."""
-    path = Path(__file__).resolve().parents[1] / "chapters" / "ch2.5_walk"
-    spec = importlib.util.spec_from_file_location("robustness", path / "robustness.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return chapter_module("robustness")
 
 
 def a_run_folder(dest: Path) -> Path:
@@ -242,18 +253,21 @@ def a_run_folder(dest: Path) -> Path:
 
 def test_the_script_measures_each_folder_into_its_own_grid(tmp_path):
     """Two runs' folders, a one-cell grid of one start: a robustness.json in each,
-    one the builder reads without a complaint, naming that folder's actor."""
+    one the page module reads without a complaint (fresh against the repo's env),
+    naming that folder's actor."""
     script = robustness_script()
     folders = [a_run_folder(tmp_path / name) for name in ("ref", "seed1")]
     args = ["--episodes", "1", "--mass_scales", "1.0", "--shove_scales", "0"]
     assert script.main(["--artifacts", *map(str, folders), *args]) == 0
+    page = chapter_module("robustness_page")
     for folder in folders:
-        diags = Diagnostics(tmp_path)
-        measured = load_robustness(folder, diags)
+        diags = Diagnostics(REPO_ROOT)
+        path = folder / "robustness.json"
+        measured = page.load(path, path.read_text(encoding="utf-8"), diags, None)
         assert measured is not None and not diags.items, diags.report()
         actor = (folder / "walk_actor.onnx").read_bytes()
-        assert measured.data["policy_sha256"] == hashlib.sha256(actor).hexdigest()
-        assert len(measured.cells("learned")) == 1
+        assert measured["policy_sha256"] == hashlib.sha256(actor).hexdigest()
+        assert len(measured["policies"]["learned"]) == 1
 
 
 def test_by_default_the_script_measures_the_reference_and_its_seeds(tmp_path):

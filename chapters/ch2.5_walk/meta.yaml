@@ -4,6 +4,9 @@
 # build instead of shipping a false sentence.
 artifacts: policies/ch2.5_walk
 seed_runs: [run.json, seeds/seed1/run.json, seeds/seed2/run.json]
+# The chapter's own figure, the mass x shove grid: its page side, beside the script
+# that measures it (docs/authoring.md, "A figure of your own chapter").
+figures: [robustness_page.py]
 claims:
 - id: hero-is-the-first-start
   text: the hero episode is the first held-out start, a rule fixed before training

@@ -1,14 +1,18 @@
-"""The robustness grid: how often a policy stays up, and how far it walks, as the
-torso's mass and a shove change, for the learned policy and the trot side by side.
+"""Chapter 2.5's robustness grid on the page: how often a policy stays up, and how far
+it walks, as the torso's mass and a shove change, for the learned policy and the trot
+side by side.
 
-`chapters/<chapter>/robustness.py` measures it into `robustness.json` beside the run's
-other artifacts (format `zero2robot-robustness/1`). Here it is read and checked (every
-problem at its file and line, code `robustness-malformed`), dated against the ONNX
-actor it measured and the env files it ran on (`robustness-stale`, a warning like
-`artifacts-stale`), and drawn two ways: a poster that reads with JS off (one heatmap per
-policy: mass scale down, shove scale across, the shade the share of starts that stay up,
-the mean distance written in each cell) and a table of the same cells. Colours are the
-page's CSS custom properties, so the poster follows light and dark mode.
+The grid is this chapter's own figure, so it lives here, beside the script that
+measures it (`robustness.py`, which writes `robustness.json` in each run folder, format
+`zero2robot-robustness/1`), and the builder knows it only through the chapter-figure
+interface below (docs/authoring.md, "A figure of your own chapter"; meta.yaml names
+this module under `figures`). Here the grid is read and checked (every problem at its
+file and line, code `robustness-malformed`), dated against the ONNX actor it measured
+and the env files it ran on (`robustness-stale`, a warning like `artifacts-stale`), and
+drawn two ways: a poster that reads with JS off (one heatmap per policy: mass scale
+down, shove scale across, the shade the share of starts that stay up, the mean distance
+written in each cell) and a table of the same cells. Colours are the page's CSS custom
+properties, so the poster follows light and dark mode.
 """
 
 from __future__ import annotations
@@ -19,18 +23,29 @@ import json
 import math
 import os
 import re
-from dataclasses import dataclass
 from html import escape
 from pathlib import Path
 
+from build_site.svg import n, shell
+from build_site.tables import Table
+from build_site.values import format_kind
 from common.diagnostics import Diagnostics
 from common.formats import kinds
+from common.formats import robustness as grid_format
 from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.robustness import FILE, FORMAT, POLICIES
 
-from .svg import n, shell
-from .tables import Table
-from .values import format_kind
+# -- what the builder reads (build_site/chapter_figures.py) ----------------------------
+# NAME, FILE (robustness.json, the format's, imported above), MAKE and KINDS here;
+# load, svg and table below.
+
+NAME = "robustness"
+"""`::: figure robustness`, `::: table robustness`, and the values `robustness` (the
+reference run's grid) and `seeds[i].robustness` (each seed run's)."""
+MAKE = "robustness.py"
+"""The script beside this module that measures FILE."""
+KINDS = grid_format.KINDS
+"""The kind of every number of the grid, for the values that name one."""
 
 CELL_NUMBERS = (
     "mass_scale",
@@ -81,43 +96,15 @@ def _parse(text: str):
     return decoder.decode(text)
 
 
-@dataclass
-class Robustness:
-    path: Path
-    data: dict
-
-    @property
-    def mass_scales(self) -> list[float]:
-        return self.data["mass_scales"]
-
-    @property
-    def shove_scales(self) -> list[float]:
-        return self.data["shove_scales"]
-
-    @property
-    def episodes(self) -> int:
-        return self.data["episodes_per_cell"]
-
-    def cells(self, policy: str) -> list[list[dict]]:
-        """Rows by mass scale, each a list of cells by shove scale."""
-        return self.data["policies"][policy]
-
-
-def make_command(chapter_folder: str) -> str:
-    return f"python {chapter_folder}/robustness.py"
-
-
-def load_robustness(folder: Path, diags: Diagnostics) -> Robustness | None:
-    """The grid in `folder`, or None when it is absent or (reported) unusable."""
-    path = folder / FILE
-    if not path.is_file():
-        return None
+def load(
+    path: Path, text: str, diags: Diagnostics, actor_sha256: str | None
+) -> dict | None:
+    """The grid in `text` (read from `path`), checked and dated; None when it is
+    unusable (reported). `actor_sha256` is what a seed run's record names for its actor,
+    which stays out of git (None for the reference run, whose actor is beside it)."""
     before = len(diags.errors())
-    data = None
     try:
-        data = _parse(path.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError:
-        diags.error(path, 1, "encoding", "not UTF-8")
+        data = _parse(text)
     except json.JSONDecodeError as e:
         diags.error(
             path,
@@ -125,10 +112,12 @@ def load_robustness(folder: Path, diags: Diagnostics) -> Robustness | None:
             "robustness-malformed",
             f"invalid JSON: {e.msg} (column {e.colno})",
         )
-    if data is None:
         return None
     _check(path, data, diags)
-    return Robustness(path, data) if len(diags.errors()) == before else None
+    if len(diags.errors()) != before:
+        return None
+    check_fresh(path, data, diags, actor_sha256)
+    return data
 
 
 def _is_number(v) -> bool:
@@ -302,27 +291,27 @@ def stays_up(cell: dict) -> int:
 
 
 def check_fresh(
-    root: Path, grid: Robustness, diags: Diagnostics, recorded_actor: str | None = None
+    path: Path, grid: dict, diags: Diagnostics, recorded_actor: str | None
 ) -> None:
     """Warn (robustness-stale) when the actor it measured or an env file it ran on
     has changed. A seed run's actor stays out of git: where the file is absent, the
     sha256 its run record names for it (`recorded_actor`) stands in for it."""
-    changed = []
-    actor = grid.path.with_name(ACTOR)
+    root, changed = diags.root, []
+    actor = path.with_name(ACTOR)
     if actor.is_file():
         actor_sha256 = hashlib.sha256(actor.read_bytes()).hexdigest()
     else:
         actor_sha256 = recorded_actor
     if actor_sha256 is None:
         changed.append(f"{diags.rel(actor)} (gone)")
-    elif actor_sha256 != grid.data["policy_sha256"]:
+    elif actor_sha256 != grid["policy_sha256"]:
         changed.append(diags.rel(actor))
-    for rel, recorded in sorted(grid.data["sha256"].items()):
+    for rel, recorded in sorted(grid["sha256"].items()):
         p = Path(os.path.normpath(root / rel))
         if Path(rel).is_absolute() or not p.is_relative_to(root):
             diags.error(
-                grid.path,
-                grid.data["sha256"].line,
+                path,
+                grid["sha256"].line,
                 "robustness-malformed",
                 f"sha256 names {rel}, outside the course",
             )
@@ -332,11 +321,11 @@ def check_fresh(
             changed.append(rel)
     if changed:
         diags.warning(
-            grid.path,
+            path,
             1,
             "robustness-stale",
             f"the robustness grid was measured on files that have changed since: "
-            f"{', '.join(changed)}. Measure it again ({grid.data['command']}) and "
+            f"{', '.join(changed)}. Measure it again ({grid['command']}) and "
             f"commit the new {FILE}",
         )
 
@@ -403,15 +392,15 @@ def _cell_svg(x: float, y: float, cell: dict, policy: str) -> str:
     )
 
 
-def _panel_svg(y0: float, grid: Robustness, policy: str) -> str:
-    masses, shoves = grid.mass_scales, grid.shove_scales
+def _panel_svg(y0: float, grid: dict, policy: str) -> str:
+    masses, shoves = grid["mass_scales"], grid["shove_scales"]
     grid_w = CELL_W * len(shoves)
     parts = [
         f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 16)}" '
         f'text-anchor="middle" class="title-{policy}">{policy}</text>',
         f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 33)}" '
         f'text-anchor="middle" class="muted">'
-        f"shove (× {grid.data['shove']['force_n']:g} N)</text>",
+        f"shove (× {grid['shove']['force_n']:g} N)</text>",
     ]
     for j, s in enumerate(shoves):
         parts.append(
@@ -427,7 +416,7 @@ def _panel_svg(y0: float, grid: Robustness, policy: str) -> str:
         )
         parts += [
             _cell_svg(ROW_LABEL_W + j * CELL_W, y, cell, policy)
-            for j, cell in enumerate(grid.cells(policy)[i])
+            for j, cell in enumerate(grid["policies"][policy][i])
         ]
     mid = y0 + TOP_H + CELL_H * len(masses) / 2
     parts.append(
@@ -464,18 +453,18 @@ def _legend_svg(y: float, k: int) -> str:
     return f'<g class="robustness-legend">{"".join(parts)}</g>'
 
 
-def robustness_svg(grid: Robustness) -> str:
+def svg(grid: dict) -> str:
     """Learned above trot: per cell, the share of starts that stay up and their mean
     distance. Stacked, so it reads at a phone's width with text of 12 px."""
-    width = ROW_LABEL_W + CELL_W * len(grid.shove_scales)
-    panel_h = TOP_H + CELL_H * len(grid.mass_scales)
+    shove, k = grid["shove"], grid["episodes_per_cell"]
+    width = ROW_LABEL_W + CELL_W * len(grid["shove_scales"])
+    panel_h = TOP_H + CELL_H * len(grid["mass_scales"])
     body = "".join(
         _panel_svg(p * (panel_h + PANEL_GAP), grid, name)
         for p, name in enumerate(POLICIES)
     )
     grids_h = len(POLICIES) * panel_h + (len(POLICIES) - 1) * PANEL_GAP
-    body = STYLE + body + _legend_svg(grids_h + 6, grid.episodes)
-    shove = grid.data["shove"]
+    body = STYLE + body + _legend_svg(grids_h + 6, k)
     cells = "; ".join(  # a row per policy and mass: per shove, starts up and distance
         f"{name}, mass {multiple(row[0]['mass_scale'])}: "
         + ", ".join(
@@ -484,12 +473,12 @@ def robustness_svg(grid: Robustness) -> str:
             for c in row
         )
         for name in POLICIES
-        for row in grid.cells(name)
+        for row in grid["policies"][name]
     )
     desc = (
         f"Two grids, learned and trot: torso mass scale down, shove scale across (× "
         f"{shove['force_n']:g} N for {shove['control_steps']} control steps). "
-        f"Each cell is {grid.episodes} held-out starts, shaded by how many stay up the "
+        f"Each cell is {k} held-out starts, shaded by how many stay up the "
         f"whole episode; each names that count and their mean distance. {cells}."
     )
     return shell(
@@ -507,11 +496,11 @@ def robustness_svg(grid: Robustness) -> str:
 # -- the table -------------------------------------------------------------------------
 
 
-def robustness_table(grid: Robustness) -> Table:
-    shove = grid.data["shove"]
+def table(grid: dict) -> Table:
+    shove, k = grid["shove"], grid["episodes_per_cell"]
     rows = []
     for name in POLICIES:
-        for row in grid.cells(name):
+        for row in grid["policies"][name]:
             for c in row:
                 rows.append(
                     [
@@ -526,7 +515,7 @@ def robustness_table(grid: Robustness) -> Table:
                     ]
                 )
     return Table(
-        f"Robustness, {grid.episodes} held-out starts per cell: torso mass scale and "
+        f"Robustness, {k} held-out starts per cell: torso mass scale and "
         f"shove scale (× {shove['force_n']:g} N for {shove['control_steps']} "
         "control steps)",
         ["policy", "torso mass", "shove", "stay up", "distance mean", "distance sd"],

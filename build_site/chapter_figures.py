@@ -1,0 +1,291 @@
+"""A chapter's own figures: a figure that only one chapter draws lives in that chapter's
+folder, and the builder knows it only through the small interface below
+(docs/authoring.md, "A figure of your own chapter"), so a new chapter's figure needs no
+change here.
+
+meta.yaml's `figures:` lists modules of the chapter folder. Each is one figure, drawn
+from one file of a run folder, and defines (like an MkDocs hook module, by name):
+
+    NAME    the figure's name: `::: figure NAME`, `::: table NAME`, and the values
+            `NAME` (the reference run's file) and `seeds[i].NAME` (each seed run's)
+    FILE    the file it is drawn from, in a run folder
+    MAKE    the script in the chapter folder that writes FILE (the error for a missing
+            FILE says to run it)
+    KINDS   the kind of every number of its data, as a format's KINDS (common/formats/)
+    load(path, text, diags, actor_sha256) -> data, or None when unusable
+            FILE's text checked, every problem reported through `diags` at its line,
+            and dated (a warning when it was made from files that changed since);
+            `actor_sha256` is the record's hash of a seed run's actor, which stays out
+            of git, None for the reference run
+    svg(data) -> str        the poster, inline SVG
+    table(data) -> Table    optional: a table of the same data (build_site/tables.py)
+
+A module is run afresh on every build, so `serve` shows an edit at once; its source is
+part of its poster's cache key, with FILE's bytes and the builder's own poster code. A
+module that is missing, lacks a name or raises is one error, at the line to blame.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import traceback
+import types
+from dataclasses import dataclass
+from pathlib import Path
+
+from common.diagnostics import Diagnostics
+
+from .derived import DERIVED
+from .figures import FIGURES, FigureCache
+from .sources import line_of, read_text
+from .tables import TABLES, Table
+
+CODE = "figure-module"
+"""The diagnostic code of every problem a chapter's figure module has."""
+CONSTANTS = {"NAME": str, "FILE": str, "MAKE": str, "KINDS": dict}
+FUNCTIONS = ("load", "svg")
+"""What a module must define, with the type of each constant (`table` is optional)."""
+_NAME = re.compile(r"^[a-z][a-z0-9-]*$")
+"""A figure's name is a directive argument, a value name's start and a cache file's."""
+TAKEN = (*FIGURES, *TABLES, *DERIVED)
+"""Names a chapter's figure may not have: the builder's own figures, tables and
+values."""
+
+
+@dataclass
+class ChapterFigure:
+    """One figure module, as it was run for this build."""
+
+    path: Path
+    source: bytes
+    """The module's text as it was run: its poster's cache key covers it."""
+    module: types.ModuleType
+
+    @property
+    def name(self) -> str:
+        return self.module.NAME
+
+    @property
+    def file(self) -> str:
+        return self.module.FILE
+
+    @property
+    def make(self) -> str:
+        return self.module.MAKE
+
+    @property
+    def kinds(self) -> dict:
+        return self.module.KINDS
+
+    @property
+    def has_table(self) -> bool:
+        return callable(getattr(self.module, "table", None))
+
+    def call(self, hook: str, args: tuple, diags: Diagnostics, during: str, returns):
+        """`hook(*args)` of the module, checked to return a `returns` (load may return
+        None, after reporting why); None after reporting, at the module's line that
+        raised, what went wrong."""
+        fn = getattr(self.module, hook)
+        try:
+            out = fn(*args)
+        except Exception as e:  # noqa: BLE001 - an author's code may raise anything
+            diags.error(
+                self.path,
+                _blame(e, self.path, fn.__code__.co_firstlineno),
+                CODE,
+                f"{hook}() of the {self.name} figure raised "
+                f"{type(e).__name__}: {e} ({during})",
+            )
+            return None
+        if not isinstance(out, returns):
+            diags.error(
+                self.path,
+                fn.__code__.co_firstlineno,
+                CODE,
+                f"{hook}() of the {self.name} figure returned "
+                f"{type(out).__name__}, not {returns.__name__} ({during})",
+            )
+            return None
+        return out
+
+
+@dataclass
+class Measured:
+    """A figure's file in one run folder, read and checked."""
+
+    data: object
+    """What load() returned: the values `NAME` / `seeds[i].NAME`, what svg() draws."""
+    raw: bytes
+    """The file's text, for the poster's cache key."""
+
+
+def _blame(e: BaseException, path: Path, fallback: int) -> int:
+    """The line of `path` nearest to where `e` was raised (the deepest frame in it)."""
+    frames = [
+        f for f in traceback.extract_tb(e.__traceback__) if f.filename == str(path)
+    ]
+    return frames[-1].lineno if frames and frames[-1].lineno else fallback
+
+
+def load_modules(
+    folder: Path, meta: dict, meta_path: Path, diags: Diagnostics
+) -> tuple[dict[str, ChapterFigure], bool]:
+    """The figure modules meta.yaml's `figures` names (paths in the chapter `folder`),
+    by figure name, and whether every one could be used; each problem reported at its
+    line."""
+    paths = meta.get("figures")
+    if paths is None:
+        return {}, True
+    line = line_of(meta, "figures")
+    if not (isinstance(paths, list) and all(isinstance(p, str) for p in paths)):
+        diags.error(
+            meta_path,
+            line,
+            "schema",
+            "figures must be a list of Python files in the chapter folder, each one "
+            "figure of this chapter's own (docs/authoring.md)",
+        )
+        return {}, False
+    out: dict[str, ChapterFigure] = {}
+    for i, rel in enumerate(paths):
+        where = line_of(paths, i, line)
+        path = Path(os.path.normpath(folder / rel))
+        # the folder's own files, by name (a link may share another chapter's module)
+        if Path(rel).is_absolute() or not path.is_relative_to(folder):
+            diags.error(
+                meta_path,
+                where,
+                "path-escapes",
+                f"figures[{i}]: {rel} is outside the chapter folder",
+            )
+            continue
+        if not path.is_file():
+            diags.error(
+                meta_path,
+                where,
+                "file-missing",
+                f"figures[{i}]: {rel} does not exist in {diags.rel(folder)}/",
+            )
+            continue
+        fig = _run_module(path, diags)
+        if fig is None:
+            continue
+        if fig.name in out:
+            diags.error(
+                meta_path,
+                where,
+                CODE,
+                f"figures[{i}]: {rel} is the {fig.name} figure too, as "
+                f"{diags.rel(out[fig.name].path)} is: a figure's name is its own",
+            )
+            continue
+        out[fig.name] = fig
+    return out, len(out) == len(paths)
+
+
+def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
+    """The module at `path`, run, with the hooks it must define; None after reporting
+    why it cannot be used."""
+    source = path.read_bytes()
+    module = types.ModuleType(f"chapter_figure:{path.stem}")
+    module.__file__ = str(path)
+    try:
+        code = compile(source, str(path), "exec")
+    except SyntaxError as e:
+        diags.error(path, e.lineno or 1, CODE, f"not Python: {e.msg}")
+        return None
+    try:
+        exec(code, module.__dict__)
+    except Exception as e:  # noqa: BLE001 - an author's code may raise anything
+        diags.error(
+            path,
+            _blame(e, path, 1),
+            CODE,
+            f"running it raised {type(e).__name__}: {e}",
+        )
+        return None
+    wrong = [
+        name
+        for name, want in CONSTANTS.items()
+        if not isinstance(getattr(module, name, None), want)
+    ] + [name for name in FUNCTIONS if not callable(getattr(module, name, None))]
+    if wrong:
+        diags.error(
+            path,
+            1,
+            CODE,
+            f"a chapter's figure module defines {', '.join(CONSTANTS)}, "
+            f"{', '.join(FUNCTIONS)} and optionally table; this one lacks or mistypes "
+            f'{", ".join(wrong)} (docs/authoring.md, "A figure of your own chapter")',
+        )
+        return None
+    if not _NAME.match(module.NAME) or module.NAME in TAKEN:
+        diags.error(
+            path,
+            1,
+            CODE,
+            f"NAME {module.NAME!r} must be lower-case letters, digits and dashes, and "
+            f"none of the builder's own names ({', '.join(TAKEN)})",
+        )
+        return None
+    return ChapterFigure(path, source, module)
+
+
+def measure(
+    fig: ChapterFigure,
+    folder: Path,
+    diags: Diagnostics,
+    loaded: dict,
+    actor_sha256: str | None = None,
+) -> Measured | None:
+    """`fig`'s file in the run folder `folder`, read and checked once per build
+    (`loaded` is shared by a course's chapters); None where it is absent or unusable
+    (reported)."""
+    path = folder / fig.file
+    key = (fig.path, fig.source, path)
+    if key not in loaded:
+        loaded[key] = None
+        text = read_text(path, diags) if path.is_file() else None
+        if text is not None:
+            data = fig.call(
+                "load",
+                (path, text, diags, actor_sha256),
+                diags,
+                f"reading {diags.rel(path)}",
+                object,
+            )
+            if data is not None:
+                loaded[key] = Measured(data, text.encode("utf-8"))
+    return loaded[key]
+
+
+class _Reported(Exception):
+    """svg() failed and said so: nothing to cache."""
+
+
+def poster(
+    fig: ChapterFigure,
+    measured: Measured,
+    cache: FigureCache,
+    diags: Diagnostics,
+    during: str,
+) -> str | None:
+    """The figure's SVG, from the cache when neither its module nor its file changed."""
+
+    def draw() -> str:
+        svg = fig.call("svg", (measured.data,), diags, during, str)
+        if svg is None:
+            raise _Reported
+        return svg
+
+    try:
+        return cache.get(fig.name, [fig.source, measured.raw], draw)
+    except _Reported:
+        return None
+
+
+def table(
+    fig: ChapterFigure, measured: Measured, diags: Diagnostics, during: str
+) -> Table | None:
+    return fig.call("table", (measured.data,), diags, during, Table)
