@@ -1,7 +1,8 @@
 """The robustness grid `robustness.json`, `zero2robot-robustness/1`.
 
-Written by chapters/ch2.5_walk/robustness.py, read by build_site/robustness.py (which
-checks each cell and reports a problem at its line). Fields in docs/artifacts.md.
+Written by chapters/ch2.5_walk/robustness.py, read by the page side beside it,
+robustness_page.py (chapter 2.5's own figure, which checks each cell and reports a
+problem at its line). Fields in docs/artifacts.md.
 """
 
 from . import kinds as k
