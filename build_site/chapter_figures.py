@@ -87,12 +87,13 @@ class ChapterFigure:
         None, after reporting why); None after reporting, at the module's line that
         raised, what went wrong."""
         fn = getattr(self.module, hook)
+        defined = getattr(getattr(fn, "__code__", None), "co_firstlineno", 1)
         try:
             out = fn(*args)
         except Exception as e:  # noqa: BLE001 - an author's code may raise anything
             diags.error(
                 self.path,
-                _blame(e, self.path, fn.__code__.co_firstlineno),
+                _blame(e, self.path, defined),
                 CODE,
                 f"{hook}() of the {self.name} figure raised "
                 f"{type(e).__name__}: {e} ({during})",
@@ -101,7 +102,7 @@ class ChapterFigure:
         if not isinstance(out, returns):
             diags.error(
                 self.path,
-                fn.__code__.co_firstlineno,
+                defined,
                 CODE,
                 f"{hook}() of the {self.name} figure returned "
                 f"{type(out).__name__}, not {returns.__name__} ({during})",

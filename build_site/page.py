@@ -260,11 +260,9 @@ def _value_text(
         )
         return "none"
     try:
-        return (
-            format_kind(kind, value)
-            if kind
-            else format_at(page.chapter.kinds, parts, value)
-        )
+        if kind:
+            return format_kind(kind, value)
+        return format_at(page.chapter.kinds, parts, value)
     except ValueUnformatted as e:
         page.diags.error(file, line, "value-unformatted", f"{{{{ {path_text} }}}}: {e}")
         return None
