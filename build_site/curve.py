@@ -1,5 +1,6 @@
 """The training-curve poster: the held-out measure (the robot's Outcome: a quadruped's
-forward distance, a pendulum's time upright) and the share staying up.
+forward distance, a pendulum's time upright) and, for a task whose episodes can end
+early, the share staying up.
 
 Drawn as plain SVG (no plotting library) because its points are more than ink: each
 evaluation is a `<g class="tc-point" data-step="…">` with a `<title>` of its numbers,
@@ -9,9 +10,11 @@ tooltip.
 
 Per evaluation (training_curve.csv, format v2): the mean measure over its K
 held-out starts with a band of one standard deviation, and below it, on the same step
-axis, the fraction of the K starts that stay up for the whole episode. Colours are the
-site's CSS custom properties (`--z2r-*`, light and dark), never one baked for one
-background.
+axis, the fraction of the K starts that stay up for the whole episode. A task that
+cannot end early (`Outcome.terminates` False: the pendulum) has no such panel, since
+every start would stay up: its step axis sits under the measure's panel and the poster
+is that much shorter. Colours are the site's CSS custom properties (`--z2r-*`, light
+and dark), never one baked for one background.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ TOP, BOTTOM = 22.0, 214.0
 """SVG y of the distance panel's top and bottom."""
 UP_TOP, UP_BOTTOM = 240.0, 292.0
 """SVG y of the stays-up panel's 100% and 0%."""
+BELOW_AXIS = HEIGHT - UP_BOTTOM
+"""SVG units under the step axis, for its tick labels and its name."""
 
 
 def _el(
@@ -62,13 +67,17 @@ def nice_ticks(lo: float, hi: float, count: int = 5) -> list[float]:
 def point_label(row: dict, outcome: Outcome) -> str:
     """What one evaluation says, for its `<title>` (and the player's control label)."""
     k, m = row["episodes"], outcome.measure
-    up = round(row["stays_up_frac"] * k)
     value = lambda v: format_kind(outcome.kind, v)  # noqa: E731
     sd = f" ± {value(row[f'{m}_sd']).lstrip('+')} sd" if k > 1 else ""
+    up = (
+        f", {round(row['stays_up_frac'] * k)} of {k} stay up"
+        if outcome.terminates
+        else ""
+    )
     return (
         f"step {row['step']:,}: mean {outcome.noun} "
         f"{value(row[f'{m}_mean'])}{sd} over {k} held-out "
-        f"start{'s' if k != 1 else ''}, {up} of {k} stay up"
+        f"start{'s' if k != 1 else ''}{up}"
     )
 
 
@@ -79,8 +88,9 @@ def curve_svg(
     total_steps: int,
     robot: Robot,
 ) -> str:
-    """The poster's `<svg>`: the measure's band and mean, stays-up bars, a line per
-    baseline the robot's page names one for, and the emergence marker. `curve`:
+    """The poster's `<svg>`: the measure's band and mean, stays-up bars (for a task
+    whose episodes can end early), a line per baseline the robot's page names one for,
+    and the emergence marker. `curve`:
     training_curve.csv's rows; `baselines`: run.json's Aggregates by name
     (docs/artifacts.md)."""
     outcome, rows = robot.outcome, curve
@@ -108,6 +118,8 @@ def curve_svg(
 
     def y_up(frac: float) -> float:
         return UP_BOTTOM - (UP_BOTTOM - UP_TOP) * frac
+
+    axis = UP_BOTTOM if outcome.terminates else BOTTOM  # the step axis's SVG y
 
     k = max(r["episodes"] for r in rows)
     counts = sorted({r["episodes"] for r in rows})
@@ -143,16 +155,16 @@ def curve_svg(
                 "line",
                 class_="tc-grid",
                 x1=x(t),
-                y1=UP_BOTTOM,
+                y1=axis,
                 x2=x(t),
-                y2=UP_BOTTOM + 4,
+                y2=axis + 4,
                 paint=("fg", "stroke"),
             )
         )
-        parts.append(_label(x(t), UP_BOTTOM + 16, f"{t:,.0f}", "middle"))
-    mid, up_mid = n((TOP + BOTTOM) / 2), n((UP_TOP + UP_BOTTOM) / 2)
+        parts.append(_label(x(t), axis + 16, f"{t:,.0f}", "middle"))
+    mid = n((TOP + BOTTOM) / 2)
     parts += [
-        _label((LEFT + RIGHT) / 2, UP_BOTTOM + 34, "env steps", "middle"),
+        _label((LEFT + RIGHT) / 2, axis + 34, "env steps", "middle"),
         _el(
             "text",
             f"{outcome.noun} ({outcome.unit})",
@@ -229,9 +241,53 @@ def curve_svg(
         )
     )
 
-    # the stays-up panel: per evaluation a bar, the share staying up below, falls above
+    if outcome.terminates:
+        parts += _stays_up_panel(rows, x, y_up)
+    else:  # no panel under the measure's: its step axis is drawn here instead
+        parts.append(
+            _el("line", x1=LEFT, y1=axis, x2=RIGHT, y2=axis, paint=("fg", "stroke"))
+        )
+
+    controls = []
+    for r, m in zip(rows, mean):
+        at = {"cx": x(r["step"]), "cy": y(m)}
+        controls.append(
+            f'<g class="tc-point" data-step="{r["step"]}">'
+            + _el("title", point_label(r, outcome))
+            + _el("circle", class_="tc-hit", r="11", fill="transparent", **at)
+            + _el(
+                "circle",
+                class_="tc-ring",
+                r="7.5",
+                fill="none",
+                stroke_width="2.5",
+                paint=("accent", "stroke"),
+                **at,
+            )
+            + _el("circle", class_="tc-dot", r="3.5", paint=("learned", "fill"), **at)
+            + "</g>"
+        )
+    parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
+    title, desc = _describe(rows, lines, emergence_step, robot)
+    # the plot's mapping, for curves the page draws over this one (player-yours.js)
+    mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
+    mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
+    return shell(
+        "training-curve-svg",
+        WIDTH,
+        axis + BELOW_AXIS,
+        title,
+        desc,
+        "\n".join(parts) + "\n",
+        data=mapping,
+    )
+
+
+def _stays_up_panel(rows: list[dict], x, y_up) -> list[str]:
+    """The stays-up panel: per evaluation a bar, the share staying up below, falls
+    above; `x` maps a step and `y_up` a share to SVG."""
     bar = min(12.0, 0.6 * (RIGHT - LEFT) / max(len(rows), 1))
-    parts += [
+    parts = [
         _label(LEFT - 6, UP_TOP + 4, "100%", "end"),
         _label(LEFT - 6, UP_BOTTOM, "0", "end"),
         _el(
@@ -239,7 +295,7 @@ def curve_svg(
             "stay up",
             class_="tick-label",
             text_anchor="middle",
-            transform=f"translate(14 {up_mid}) rotate(-90)",
+            transform=f"translate(14 {n((UP_TOP + UP_BOTTOM) / 2)}) rotate(-90)",
         ),
         _el(
             "line",
@@ -277,40 +333,7 @@ def curve_svg(
         )
     parts.append(_label(RIGHT + 10, UP_TOP + 10, "falls", paint=("fall", "fill")))
     parts.append(_label(RIGHT + 10, UP_BOTTOM, "stays up", paint=("learned", "fill")))
-
-    controls = []
-    for r, m in zip(rows, mean):
-        at = {"cx": x(r["step"]), "cy": y(m)}
-        controls.append(
-            f'<g class="tc-point" data-step="{r["step"]}">'
-            + _el("title", point_label(r, outcome))
-            + _el("circle", class_="tc-hit", r="11", fill="transparent", **at)
-            + _el(
-                "circle",
-                class_="tc-ring",
-                r="7.5",
-                fill="none",
-                stroke_width="2.5",
-                paint=("accent", "stroke"),
-                **at,
-            )
-            + _el("circle", class_="tc-dot", r="3.5", paint=("learned", "fill"), **at)
-            + "</g>"
-        )
-    parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
-    title, desc = _describe(rows, lines, emergence_step, robot)
-    # the plot's mapping, for curves the page draws over this one (player-yours.js)
-    mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
-    mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
-    return shell(
-        "training-curve-svg",
-        WIDTH,
-        HEIGHT,
-        title,
-        desc,
-        "\n".join(parts) + "\n",
-        data=mapping,
-    )
+    return parts
 
 
 def _describe(
@@ -327,17 +350,21 @@ def _describe(
         if emergence_step is not None
         else f"the mean never clears {level}"
     )
-    up = ", ".join(f"{round(100 * r['stays_up_frac'])}%" for r in rows)
+    staying = (
+        " Fraction of starts staying up, evaluation by evaluation: "
+        + ", ".join(f"{round(100 * r['stays_up_frac'])}%" for r in rows)
+        + "."
+        if outcome.terminates
+        else ""
+    )
     described = {b.name: b.described for b in robot.page.baselines}
     dashed = " and ".join(f"{described[name]} ({d(v)})" for v, _, name in lines)
     desc = (
         f"{len(rows)} held-out evaluations from step {first['step']:,} to "
         f"{last['step']:,}: mean {outcome.noun} {d(first[column])} at the first, "
         f"{d(last[column])} at the last, best {d(best[column])} at step "
-        f"{best['step']:,}; {learned}. Fraction of starts staying up, evaluation by "
-        f"evaluation: {up}." + (f" Dashed lines: {dashed}." if lines else "")
+        f"{best['step']:,}; {learned}.{staying}"
+        + (f" Dashed lines: {dashed}." if lines else "")
     )
-    return (
-        f"Training curve: held-out {outcome.noun} and staying up, against env steps",
-        desc,
-    )
+    also = " and staying up" if outcome.terminates else ""
+    return (f"Training curve: held-out {outcome.noun}{also}, against env steps", desc)

@@ -317,7 +317,7 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         f" and it falls at step {summary['length']:,}"
         if summary["terminated"]
         else f" and it stays up for all {summary['length']:,} steps"
-        if rollout["spec"].get("terminates", True)  # a spec says when nothing ends it
+        if outcome.terminates  # a task that cannot end early: always all its steps
         else ""
     )
     period = rollout["spec"]["control_period"]

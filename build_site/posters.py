@@ -12,6 +12,7 @@ from html import escape
 
 from common.envs import Robot
 from common.formats import kinds
+from common.outcome import Outcome
 
 from .svg import attrs, n, shell
 from .values import format_kind
@@ -28,7 +29,9 @@ def baselines_svg(
     """Per policy (the robot's baselines in its page's order, then the learned one),
     its mean measure over the held-out starts as a bar from a zero line, every start as
     a dot on it (a fall drawn hollow), and beside it the mean return and how many starts
-    stayed up: the spread is part of the result."""
+    stayed up: the spread is part of the result. A task that cannot end early
+    (`Outcome.terminates` False) says nothing of falls or staying up: every start
+    would stay up."""
     outcome, measure = robot.outcome, robot.outcome.measure
     rows = [(b.name, baselines[b.name]) for b in robot.page.baselines]
     rows.append(("learned", final))
@@ -53,9 +56,11 @@ def baselines_svg(
             f'cx="{n(x_of(s[measure]))}" cy="{n(y + BAR_H / 2)}" r="2.6"/>'
             for s in agg["per_start"]
         )
-        note = (
-            f"return {format_kind(kinds.RETURN, agg['episode_return']['mean'])} · "
-            f"stays up {agg['stays_up']} of {agg['episodes']}"
+        note = " · ".join(
+            [
+                f"return {format_kind(kinds.RETURN, agg['episode_return']['mean'])}",
+                *_stays_up(agg, outcome),
+            ]
         )
         parts.append(
             f'<g class="bar-row bar-{name}" {attrs(data_policy=name)}>'
@@ -76,10 +81,14 @@ def baselines_svg(
         f'y2="{n(height - 6)}" stroke="currentColor"/>'
     )
     desc = "; ".join(
-        f"{name}: mean "
-        f"{format_kind(outcome.kind, agg[measure]['mean'])}, "
-        f"mean return {format_kind(kinds.RETURN, agg['episode_return']['mean'])}, "
-        f"stays up {agg['stays_up']} of {agg['episodes']}"
+        ", ".join(
+            [
+                f"{name}: mean {format_kind(outcome.kind, agg[measure]['mean'])}",
+                "mean return "
+                f"{format_kind(kinds.RETURN, agg['episode_return']['mean'])}",
+                *_stays_up(agg, outcome),
+            ]
+        )
         for name, agg in rows
     )
     episodes = final["episodes"]
@@ -90,9 +99,17 @@ def baselines_svg(
         f"{outcome.noun.capitalize()} of each policy over {episodes} held-out "
         f"{episode_seconds:g} s episodes",
         f"Bars of mean {outcome.noun} from {robot.page.bars_from}, one dot per "
-        f"held-out start (hollow: it fell). {desc}.",
+        f"held-out start{' (hollow: it fell)' if outcome.terminates else ''}. "
+        f"{desc}.",
         "\n".join(parts),
     )
+
+
+def _stays_up(agg: dict, outcome: Outcome) -> list[str]:
+    """["stays up 12 of 20"] for a task whose episodes can end early, else []."""
+    if not outcome.terminates:
+        return []
+    return [f"stays up {agg['stays_up']} of {agg['episodes']}"]
 
 
 # -- gait phases -----------------------------------------------------------------------

@@ -43,15 +43,17 @@ def _unbroken(text: str) -> str:
 
 def _aggregate_cells(agg: dict, robot: Robot) -> list[str]:
     """A mean with its spread, and an IQM with its interval, each allowed one line break
-    (before the spread or the interval), so the table fits the column."""
+    (before the spread or the interval), so the table fits the column; how many stay
+    up only for a task whose episodes can end early (`Outcome.terminates`)."""
     kind = robot.outcome.kind
     d, r = agg[robot.outcome.measure], agg["episode_return"]
     spread = format_kind(kinds.spread(kind), d["sd"])
     iqm, low, high = (format_kind(kind, d[s]) for s in ("iqm", "iqm_low", "iqm_high"))
+    stays_up = [_unbroken(stays_up_text(agg))] if robot.outcome.terminates else []
     return [
         f"{_unbroken(format_kind(kind, d['mean']))} {_unbroken(f'± {spread}')}",
         f"{_unbroken(iqm)} {_unbroken(f'[{low}, {high}]')}",
-        _unbroken(stays_up_text(agg)),
+        *stays_up,
         format_kind(kinds.RETURN, r["mean"]),
         _unbroken(format_kind(kinds.LENGTH, agg["length_mean"])),
     ]
@@ -61,13 +63,15 @@ def _aggregate_headers(robot: Robot) -> list[str]:
     return [
         f"{robot.outcome.noun}, mean ± sd",
         "IQM [95% CI]",
-        "stays up",
+        *(["stays up"] if robot.outcome.terminates else []),
         "mean return",
         "mean length",
     ]
 
 
-_AGGREGATE_NUMERIC = [True, True, True, True, True]
+def _aggregate_numeric(robot: Robot) -> list[bool]:
+    """Every aggregate column is figures, right-aligned."""
+    return [True] * len(_aggregate_headers(robot))
 
 
 def baselines_table(run: dict, robot: Robot) -> Table:
@@ -82,7 +86,7 @@ def baselines_table(run: dict, robot: Robot) -> Table:
         "starts",
         ["policy", *_aggregate_headers(robot)],
         rows,
-        [False, *_AGGREGATE_NUMERIC],
+        [False, *_aggregate_numeric(robot)],
     )
 
 
@@ -104,7 +108,7 @@ def seeds_table(seeds, robot: Robot) -> Table:
         f"Each training seed's final policy at the same budget, on {n} held-out starts",
         ["seed", *_aggregate_headers(robot), f"first {robot.outcome.learned} at step"],
         rows,
-        [True, *_AGGREGATE_NUMERIC, True],
+        [True, *_aggregate_numeric(robot), True],
     )
 
 

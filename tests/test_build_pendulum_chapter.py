@@ -7,6 +7,7 @@ page data (a filmstrip of moments side by side, the pole's colours)."""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -202,6 +203,51 @@ def test_the_filmstrip_lays_the_pendulums_moments_side_by_side(dom, course):
     )
     assert not [e for e in svg.iter() if e.attrs.get("id") == "hero-progress"]
     assert "geom-pole{stroke:var(--z2r-learned" in next(svg.iter("style")).text()
+
+
+FALLS = re.compile(r"\bstay(?:s|ing)? up\b|\bfall|\bfell\b", re.IGNORECASE)
+"""Words about staying up or falling, which nothing on a pendulum's page may say."""
+
+
+def words(el) -> str:
+    """Every text node under `el`, space-separated (a table's cells run together in
+    `text()`)."""
+    return " ".join(c if isinstance(c, str) else words(c) for c in el.nodes)
+
+
+def test_nothing_counts_falls_for_a_robot_that_cannot_fall(dom):
+    """The pendulum's Outcome does not terminate, so every start would "stay up":
+    the curve, the baselines poster, the filmstrip and the tables (their titles,
+    descriptions, point titles and notes too) say nothing of staying up or falling,
+    and the curve draws no stays-up bars."""
+    said = {
+        id_: FALLS.findall(words(by_id(dom, id_)))
+        for id_ in ("training-curve-svg", "baselines-svg", "hero-svg")
+    }
+    said.update(
+        {f"table {i}": FALLS.findall(words(t)) for i, t in enumerate(dom.iter("table"))}
+    )
+    assert not any(said.values()), said
+    curve = by_id(dom, "training-curve-svg")
+    assert not with_class(curve, "tc-up") and not with_class(curve, "tc-fall")
+
+
+def test_the_curve_without_its_stays_up_panel_leaves_no_empty_band(dom):
+    """Without the stays-up panel the step axis sits under the measure's panel and
+    the poster ends under its labels: its lowest text (the axis name) is within a
+    line of the bottom, as on the quadruped's curve."""
+    svg = by_id(dom, "training-curve-svg")
+    height = float(svg.attrs["viewbox"].split()[3])
+    lowest = max(float(t.attrs["y"]) for t in svg.iter("text") if "y" in t.attrs)
+    assert height - lowest < 20, (height, lowest)  # 18, as on the quadruped's
+    level = [e for e in svg.iter("line") if e.attrs.get("y1") == e.attrs.get("y2")]
+    axis = [e for e in level if "class" not in e.attrs]
+    grid = [
+        float(e.attrs["y1"]) for e in level if "tc-grid" in e.attrs.get("class", "")
+    ]
+    assert [float(e.attrs["y1"]) for e in axis] == [max(grid)], (
+        "one step axis, right under the measure's panel (its lowest grid line)"
+    )
 
 
 def test_the_front_page_card_draws_the_pendulum(built):
