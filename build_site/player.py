@@ -22,13 +22,16 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from common.envs import robot_for_spec
+from common import envs
+from common.diagnostics import Diagnostics
+from common.envs import Live, Robot, robot_for_spec
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
 
@@ -110,12 +113,123 @@ def _deltas(rows: np.ndarray) -> list:
     return np.concatenate([rows[:1], np.diff(rows, axis=0)]).tolist()
 
 
+def _bake_distance(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
+    """The root's travel along x since reset, from its `torso_x` trace; the last
+    frame reads `final_distance` unrounded, as the poster's progress bar ends."""
+    torso_x = np.asarray(rollout["torso_x"], dtype=float)
+    return {
+        "distance": _deltas(
+            np.rint((torso_x - torso_x[0]) / POS_UNIT).astype(np.int64)
+        ),
+        "final_distance": float(torso_x[-1] - torso_x[0]),
+    }
+
+
+def _bake_speed(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
+    """The root's forward velocity, as the observation has it."""
+    root_dof = int(model.jnt_dofadr[model.joint(spec["root_joint"]).id])
+    speed = np.asarray(rollout["qvel"], dtype=float)[:, root_dof]
+    return {"speed": _deltas(np.rint(speed / POS_UNIT).astype(np.int64))}
+
+
+def _bake_angle(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
+    """The rollout's `angle` trace."""
+    angle = np.asarray(rollout["angle"], dtype=float)
+    return {"angle": _deltas(np.rint(angle / ANG_UNIT).astype(np.int64))}
+
+
+def _bake_upright_time(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
+    """How many control steps so far ended with the `angle` trace within the spec's
+    `upright_within` of straight up: the env's own rule (PendulumEnv's
+    info["upright"]), which its evaluation counts into `upright_time`, so the player's
+    count times the control period ends exactly at the episode's measure."""
+    angle = np.asarray(rollout["angle"][1:], dtype=float)  # row 0: before any step
+    steps = np.concatenate([[0], np.cumsum(np.abs(angle) <= spec["upright_within"])])
+    return {"upright_time": _deltas(steps.astype(np.int64))}
+
+
+@dataclass(frozen=True)
+class Readout:
+    """One number the player reads out beside the step, recorded and live."""
+
+    label: str
+    """The word before it in the readouts line."""
+    blank: str
+    """What it reads before the player's first frame."""
+    bake: Callable[[mujoco.MjModel, dict, dict], dict]
+    """(model, rollout, spec) -> the recorded-playback data it needs, by key."""
+
+
+READOUTS = {
+    "distance": Readout("distance", "+0.00 m", _bake_distance),
+    "speed": Readout("speed", "+0.00 m/s", _bake_speed),
+    "angle": Readout("angle", "+0°", _bake_angle),
+    "upright_time": Readout("time upright", "0.00 s", _bake_upright_time),
+}
+"""Every readout a robot's row may name (`Live.readouts`): each one is baked here,
+computed live by player-sim.js `READOUTS` and shown by player.js `READOUTS`."""
+
+LIVE_RULES = {
+    "action": ("servo_targets", "torque"),
+    "reset": ("crouch_jitter", "angle_draw"),
+    "ending": ("fall", "truncation"),
+    "trace": ("torso_x", "angle"),
+    "readouts": tuple(READOUTS),
+    "controls": ("shove", "mass"),
+}
+"""The names each field of a robot's `Live` may hold: the rules written in
+static/player-sim.js (`ACTIONS`, `RESETS`, `ENDINGS`, `TRACES`, `READOUTS`) and
+static/player.js (`READOUTS`, `CONTROLS`, each control an element of
+templates/player.html). The build checks every robot row against this list
+(`live_problems`), so a misspelt name fails there, not in a reader's browser; a test
+checks the list against the scripts' tables."""
+
+
+def live_problems(live: Live) -> list[str]:
+    """Each name in `live` that the player has no rule for, with the names it has."""
+    out = []
+    for field in fields(live):
+        known = LIVE_RULES.get(field.name)
+        if known is None:  # not a name of a rule (gait: a flag)
+            continue
+        value = getattr(live, field.name)
+        for name in value if isinstance(value, tuple) else (value,):
+            if name not in known:
+                out.append(
+                    f"Live.{field.name} names {name!r}, which the player does not "
+                    f"implement; known: {', '.join(known)}"
+                )
+    return out
+
+
+def robot_problems(robot: Robot) -> list[str]:
+    """`live_problems` of the robot's row, each saying which row it is."""
+    return [f"robot {robot.spec_name}: {p}" for p in live_problems(robot.page.live)]
+
+
+def check_robots(diags: Diagnostics) -> None:
+    """Every row of the robot table (common/envs `ROBOTS`) against `LIVE_RULES`, each
+    problem reported at its row: the line of common/envs/__init__.py that names the
+    row's env spec."""
+    table = Path(envs.__file__)
+    lines = table.read_text(encoding="utf-8").splitlines()
+    for robot in envs.ROBOTS:
+        quoted = json.dumps(robot.spec_name)
+        line = next((i for i, t in enumerate(lines, 1) if quoted in t), 1)
+        for problem in robot_problems(robot):
+            diags.error(table, line, "live-rule", problem)
+
+
 def recorded_data(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
     """The page's recorded-playback data: baked poses and timing, and what the robot's
-    row says the player shows (common/envs `Live`): its readouts, its gait contacts."""
+    row says the player shows (common/envs `Live`): its readouts (each baked by its
+    `READOUTS` entry), its gait contacts; and, only for a robot that stays put (no
+    `RobotPage.travel`), `stays_put`, so the player's camera holds still around the
+    episode's sweep instead of following the body."""
     bodies, poses = bake_poses(model, rollout["qpos"])
     geoms = _names(model, mujoco.mjtObj.mjOBJ_GEOM, model.ngeom)
-    live = robot_for_spec(spec).page.live
+    page = robot_for_spec(spec).page
+    live = page.live
     out = {
         "format": POSE_FORMAT,
         "seed": rollout["seed"],
@@ -139,19 +253,10 @@ def recorded_data(model: mujoco.MjModel, rollout: dict, spec: dict) -> dict:
         if live.gait
         else [],
     }
-    if "distance" in live.readouts:
-        torso_x = np.asarray(rollout["torso_x"], dtype=float)
-        out["distance"] = _deltas(
-            np.rint((torso_x - torso_x[0]) / POS_UNIT).astype(np.int64)
-        )
-        out["final_distance"] = float(torso_x[-1] - torso_x[0])
-    if "speed" in live.readouts:  # the root's forward velocity, as the obs has it
-        root_dof = int(model.jnt_dofadr[model.joint(spec["root_joint"]).id])
-        speed = np.asarray(rollout["qvel"], dtype=float)[:, root_dof]
-        out["speed"] = _deltas(np.rint(speed / POS_UNIT).astype(np.int64))
-    if "angle" in live.readouts:
-        angle = np.asarray(rollout["angle"], dtype=float)
-        out["angle"] = _deltas(np.rint(angle / ANG_UNIT).astype(np.int64))
+    for name in live.readouts:
+        out.update(READOUTS[name].bake(model, rollout, spec))
+    if page.travel is None:  # player.js frames it still
+        out["stays_put"] = True
     return out
 
 
@@ -352,7 +457,10 @@ def player_context(
         "player_manifest_json": _json_for_script(manifest),
         "player_steps": recorded["steps"],
         "player_seed": recorded["seed"],
-        "player_readouts": recorded["readouts"],
+        "player_readouts": [
+            {"name": name, "label": READOUTS[name].label, "blank": READOUTS[name].blank}
+            for name in recorded["readouts"]
+        ],
         "player_controls": list(robot_for_spec(spec).page.live.controls),
         "player_gait": bool(recorded["feet"]),
         "player_snapshots_svg": _snapshots_poster(

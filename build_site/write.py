@@ -83,6 +83,7 @@ def gather(
     root = root.resolve()
     diags = Diagnostics(root)
     site = SiteFiles()
+    player.check_robots(diags)  # the robot table's live rules, whatever the course
     course = load_course(root, diags)
     if course is None:
         return diags, None, site

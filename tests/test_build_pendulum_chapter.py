@@ -108,6 +108,29 @@ def make_course(root: Path) -> Path:
     return root
 
 
+COMMITTED = REPO / "policies" / CHAPTER
+"""Chapter 2.2's committed reference run (its seeds beside it), where it has landed."""
+
+
+def committed_run_landed() -> bool:
+    return (COMMITTED / R.FILE).is_file()
+
+
+def make_committed_course(root: Path) -> Path:
+    """The pendulum course at `root` over chapter 2.2's committed artifacts (copied:
+    a link out of a course is an error) instead of tiny runs: a policy that swings up
+    and balances, for what only such an episode shows. No training."""
+    chapter = root / "chapters" / CHAPTER
+    chapter.mkdir(parents=True)
+    (root / "common").symlink_to(REPO / "common")
+    shutil.copy(SAC, chapter / SAC.name)
+    (root / "course.yaml").write_text(COURSE_YAML)
+    (chapter / "meta.yaml").write_text(META_YAML)
+    (chapter / "chapter.md").write_text(CHAPTER_MD)
+    shutil.copytree(COMMITTED, root / "policies" / CHAPTER)
+    return root
+
+
 @pytest.fixture(scope="module")
 def course(tmp_path_factory) -> Path:
     return make_course(tmp_path_factory.mktemp("pendulum") / "course")

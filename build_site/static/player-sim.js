@@ -4,10 +4,11 @@
  * so it also loads from file://). Everything the loop needs comes from the env data the
  * builder ships (build_site/player.py): the env spec (the observation blocks by name,
  * the action scale, the fall rule, the unstable warnings, the shove) and the robot's
- * live rules (common/envs/__init__.py `Live`: how an action, a reset, an ending and the
- * per-step trace are computed, each a named rule below). Nothing is restated here
- * except the formulas the envs compute, each named after the spec's block or the rule
- * it implements.
+ * live rules (common/envs/__init__.py `Live`: how an action, a reset, an ending, the
+ * per-step trace and each readout are computed, each a named rule below, in a table
+ * whose names build_site/player.py `LIVE_RULES` lists for the build to check). Nothing
+ * is restated here except the formulas the envs compute, each named after the spec's
+ * block or the rule it implements.
  *
  * Registers window.Z2RLive.LiveSim. A LiveSim holds MuJoCo's model and data (MuJoCo's
  * own wasm build, @mujoco/mujoco) and one policy at a time (an onnxruntime-web session and the recorded state after
@@ -163,6 +164,42 @@
     },
   };
 
+  /* Live.readouts: what the player reads out of the live episode, by the name
+   * build_site/player.py bakes the same from a recording under: `value` of the
+   * current state, and for a readout that adds up over the episode, `reset` (after
+   * the reset) and `step` (after each control step). */
+  var READOUTS = {
+    // the root body's travel along x since reset
+    distance: {
+      reset: function (sim) {
+        sim.x0 = sim.data.qpos[sim.rootQpos];
+      },
+      value: function (sim) {
+        return sim.data.qpos[sim.rootQpos] - sim.x0;
+      },
+    },
+    // the root body's forward velocity, as the observation has it
+    speed: {
+      value: function (sim) {
+        return sim.obs[sim.layout.torso_velocity.start];
+      },
+    },
+    angle: { value: TRACES.angle },
+    // PendulumEnv's info["upright"] after each step (the wrapped angle within the
+    // spec's upright_within), counted as its evaluation counts upright_time
+    upright_time: {
+      reset: function (sim) {
+        sim.uprightSteps = 0;
+      },
+      step: function (sim) {
+        if (Math.abs(TRACES.angle(sim)) <= sim.spec.upright_within) sim.uprightSteps++;
+      },
+      value: function (sim) {
+        return sim.uprightSteps * sim.spec.control_period;
+      },
+    },
+  };
+
   function rule(table, kind, name) {
     var found = table[name];
     if (!found)
@@ -176,7 +213,7 @@
    * bodyNames: the bodies the viewer draws, in its order. Call usePolicy before
    * stepping. The root joint, the touch sensors, the torso, the unstable warnings and
    * the shove are looked up where the spec names them (the quadruped's); a robot
-   * without them (the pendulum) has no distance, contacts, mass or shove. */
+   * without them (the pendulum) has no contacts, mass or shove. */
   function LiveSim(runtimes, bodyNames) {
     var mj = runtimes.mujoco,
       spec = runtimes.env.spec,
@@ -192,6 +229,9 @@
       trace: rule(TRACES, "trace", live.trace),
     };
     this.traceName = live.trace;
+    this.readouts = live.readouts.map(function (name) {
+      return { name: name, rule: rule(READOUTS, "readout", name) };
+    });
     // the MJCF through the Emscripten FS, under its own file name, as Python loads it
     // from disk (an error then names the file)
     var path = "/" + spec.mjcf;
@@ -324,9 +364,11 @@
     this.done = false;
     this.fellAt = null;
     this.shoveLeft = 0;
-    this.x0 = this.rootQpos === undefined ? null : data.qpos[this.rootQpos];
     this.contacts = [];
     this.observe();
+    this.readouts.forEach(function (r) {
+      if (r.rule.reset) r.rule.reset(this);
+    }, this);
   };
 
   /* The actor on float32 observations (one row or a batch), as walk.py feeds it. */
@@ -360,8 +402,8 @@
   LiveSim.prototype.shove = function (direction) {
     if (!this.shoveRule) {
       throw new Error(
-        "the env spec has no shove " +
-          '(env_spec()["shove"] in common/envs/quadruped/spec.py)'
+        "the robot's env spec has no shove (env_spec()[\"shove\"]: its body, axis, " +
+          "force_n and control_steps)"
       );
     }
     this.shoveLeft = this.shoveRule.steps;
@@ -414,6 +456,9 @@
     );
     if (fell) this.fellAt = this.t;
     this.done = fell || this.t >= spec.episode_steps;
+    this.readouts.forEach(function (r) {
+      if (r.rule.step) r.rule.step(this);
+    }, this);
     return { step: this.t, fell: fell, done: this.done, trace: this.rules.trace(this) };
   };
 
@@ -433,15 +478,14 @@
     return out;
   };
   /* What the player draws and reads out: the poses, the step, the trace under its
-   * own name (Live.trace: `angle` for the pendulum), and for a robot with a root joint
-   * the distance from the start and the forward speed. */
+   * own name (Live.trace: `angle` for the pendulum), and each of the robot's readouts
+   * under its name (Live.readouts: distance and speed, or angle and upright_time). */
   LiveSim.prototype.frame = function () {
     var f = { step: this.t, poses: this.poses(), contacts: this.contacts };
     f[this.traceName] = this.rules.trace(this);
-    if (this.rootQpos !== undefined) {
-      f.distance = this.data.qpos[this.rootQpos] - this.x0;
-      f.speed = this.obs[this.layout.torso_velocity.start];
-    }
+    this.readouts.forEach(function (r) {
+      f[r.name] = r.rule.value(this);
+    }, this);
     return f;
   };
 

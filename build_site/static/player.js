@@ -5,9 +5,11 @@
  * Our own small script, no framework, no bundler, a classic script so it also runs from
  * file://. The poster is frame 0: the viewer moves the poster's per-geom elements
  * (id="hero-geom-<geom>") rigidly with their bodies, scrolls the ground with a camera
- * that frames the whole body (from the drawn geoms' extents, whatever the robot), and
+ * that frames the whole body (from the drawn geoms' extents, whatever the robot; a
+ * robot that stays put is framed still, around the sweep of its whole episode), and
  * updates the robot's readouts (common/envs `Live`): for the quadruped the progress
- * bar, the distance and speed and a gait strip; for the pendulum its angle.
+ * bar, the distance and speed and a gait strip; for the pendulum its angle and its
+ * time upright so far.
  *
  * Frames come from a frame source, and the viewer does not know which:
  *   RecordedSource  poses baked at build time by MuJoCo's kinematics (player.py); needs
@@ -18,7 +20,8 @@
  *                   poses from mj_kinematics on the live qpos. Both files load only
  *                   when Live is pressed.
  * A frame is {step, poses (Float64Array: x, z, pitch per body), contacts} and the
- * robot's readouts it has: distance, speed (metres, m/s), angle (radians).
+ * robot's readouts it has: distance, speed (metres, m/s), angle (radians),
+ * upright_time (seconds).
  *
  * Every data file arrives as a classic script that registers its payload under its key
  * in window.Z2R_DATA (loadData below), because pages opened from file:// can neither
@@ -36,6 +39,9 @@
   // phone), and always the body's widest extent plus ZOOM_AIR metres each side.
   var ZOOM_MIN = 2.4,
     ZOOM_AIR = 0.25;
+  // A robot that stays put: the window is the sweep of its whole episode, mirrored
+  // about its first body (it swings either way) and SWEEP_AIR metres round it.
+  var SWEEP_AIR = 0.08;
 
   /* As build_site/values.py formats distances and velocities everywhere on the site:
    * signed, 3 decimals, and never "-0.000". */
@@ -49,6 +55,43 @@
   function fmtSteps(n) {
     return Number(n).toLocaleString("en-US");
   }
+
+  /* Live.readouts, as the player shows them (build_site/player.py READOUTS names and
+   * bakes the same; player-sim.js READOUTS computes them live): `baked` reads frame i
+   * of a recording's baked series, `text` is the readout's text. */
+  var READOUTS = {
+    distance: {
+      baked: function (rec, i) {
+        return i === rec.steps ? rec.final_distance : rec.distance[i] * rec.pos_unit;
+      },
+      text: fmtDistance,
+    },
+    speed: {
+      baked: function (rec, i) {
+        return rec.speed[i] * rec.pos_unit;
+      },
+      text: function (v) {
+        return signed(v, 3) + " m/s";
+      },
+    },
+    angle: {
+      baked: function (rec, i) {
+        return rec.angle[i] * rec.ang_unit;
+      },
+      text: function (a) {
+        return signed((a * 180) / Math.PI, 0) + "\u00b0";
+      },
+    },
+    // upright control steps so far, times the period: evaluate.py's upright_time
+    upright_time: {
+      baked: function (rec, i) {
+        return rec.upright_time[i] * rec.control_period;
+      },
+      text: function (s) {
+        return s.toFixed(2) + " s";
+      },
+    },
+  };
 
   /* The `hidden` attribute, set or removed (SVG elements have no `hidden` property to
    * assign). */
@@ -185,12 +228,9 @@
   RecordedSource.prototype.frame = function (i) {
     var rec = this.rec,
       f = { step: i, poses: this.poses(i), contacts: this.contacts.slice(0, i) };
-    if (rec.distance) {
-      var last = i === this.length - 1;
-      f.distance = last ? rec.final_distance : rec.distance[i] * rec.pos_unit;
-    }
-    if (rec.speed) f.speed = rec.speed[i] * rec.pos_unit;
-    if (rec.angle) f.angle = rec.angle[i] * rec.ang_unit;
+    rec.readouts.forEach(function (name) {
+      f[name] = READOUTS[name].baked(rec, i);
+    });
     return f;
   };
 
@@ -283,6 +323,9 @@
       return geomOutline(g, svg, this.map, this.ref);
     }, this);
     this.refCentre = this.extent(this.ref).centre;
+    // a robot that stays put (player.py `stays_put`) is held at its first body's x
+    this.staysPut = !!rec.stays_put;
+    this.pivot = this.ref[0];
     this.leavePoster();
     this.setRecording(rec);
     var self = this;
@@ -291,11 +334,13 @@
       if (self.lastFrame) self.draw(self.lastFrame.f, self.lastFrame.live);
     });
   }
-  /* Where the drawn body reaches at `poses`: x from lo to hi, z up to top (metres). */
+  /* Where the drawn body reaches at `poses`: x from lo to hi, z from bottom up to top
+   * (metres). */
   Viewer.prototype.extent = function (poses) {
     var lo = Infinity,
       hi = -Infinity,
-      top = -Infinity;
+      top = -Infinity,
+      bottom = Infinity;
     for (var i = 0; i < this.outlines.length; i++) {
       var o = this.outlines[i],
         b = o.body * 3,
@@ -309,43 +354,67 @@
         lo = Math.min(lo, x - o.r);
         hi = Math.max(hi, x + o.r);
         top = Math.max(top, z + o.r);
+        bottom = Math.min(bottom, z - o.r);
       }
     }
-    return { lo: lo, hi: hi, top: top, centre: (lo + hi) / 2 };
+    return { lo: lo, hi: hi, top: top, bottom: bottom, centre: (lo + hi) / 2 };
   };
   /* The episode being drawn: its final distance fills the progress bar, and the
-   * close-up is sized to the widest and tallest the body gets in it. */
+   * close-up is sized to the widest and tallest the body gets in it (for a robot that
+   * stays put, to where it reaches over the whole episode: its sweep). */
   Viewer.prototype.setRecording = function (rec) {
     this.finalDistance = rec.final_distance;
     this.gait.clear();
-    var source = new RecordedSource(rec),
-      span = 0,
-      top = -Infinity;
-    for (var i = 0; i < source.length; i++) {
-      var e = this.extent(source.poses(i));
-      span = Math.max(span, e.hi - e.lo);
-      top = Math.max(top, e.top);
-    }
-    this.span = span;
-    this.top = top;
+    var source = new RecordedSource(rec);
+    this.span = 0;
+    this.top = -Infinity;
+    this.sweep = { lo: Infinity, hi: -Infinity, top: -Infinity, bottom: Infinity };
+    for (var i = 0; i < source.length; i++) this.reach(this.extent(source.poses(i)));
     this.frameWindow();
   };
-  /* The close-up's viewBox for the body's span and the stage's width in CSS px, centred
-   * where the poster drew the body at frame 0 (the camera moves the body there). */
+  /* Widens what the close-up must hold to extent `e`; whether it had to. */
+  Viewer.prototype.reach = function (e) {
+    var s = this.sweep,
+      wider = e.hi - e.lo > this.span || e.top > this.top,
+      swept = e.lo < s.lo || e.hi > s.hi || e.top > s.top || e.bottom < s.bottom;
+    this.span = Math.max(this.span, e.hi - e.lo);
+    this.top = Math.max(this.top, e.top);
+    s.lo = Math.min(s.lo, e.lo);
+    s.hi = Math.max(s.hi, e.hi);
+    s.top = Math.max(s.top, e.top);
+    s.bottom = Math.min(s.bottom, e.bottom);
+    return this.staysPut ? swept : wider;
+  };
+  /* The close-up's viewBox. A robot that stays put: its sweep, as far either side of
+   * its first body as it reaches on the farther, SWEEP_AIR round it. Else the body's
+   * span and the stage's width in CSS px, centred where the poster drew the body at
+   * frame 0 (the camera moves the body there). */
   Viewer.prototype.frameWindow = function () {
     var vb = this.posterViewBox.split(/[\s,]+/).map(Number),
       map = this.map,
-      px = this.svg.getBoundingClientRect().width || vb[2];
-    var need = this.span + 2 * ZOOM_AIR,
-      metres = Math.max(need, Math.min(ZOOM_MIN, px / map.scale));
-    var top = Math.min(vb[1], map.y(this.top + ZOOM_AIR / 2)),
-      bottom = vb[1] + vb[3];
-    this.zoomViewBox = [
-      map.x(this.refCentre) - (metres * map.scale) / 2,
-      top,
-      metres * map.scale,
-      bottom - top,
-    ]
+      box;
+    if (this.staysPut) {
+      var s = this.sweep,
+        half = Math.max(this.pivot - s.lo, s.hi - this.pivot) + SWEEP_AIR;
+      box = [
+        map.x(this.pivot - half),
+        map.y(s.top + SWEEP_AIR),
+        2 * half * map.scale,
+        (s.top - s.bottom + 2 * SWEEP_AIR) * map.scale,
+      ];
+    } else {
+      var px = this.svg.getBoundingClientRect().width || vb[2],
+        need = this.span + 2 * ZOOM_AIR,
+        metres = Math.max(need, Math.min(ZOOM_MIN, px / map.scale)),
+        top = Math.min(vb[1], map.y(this.top + ZOOM_AIR / 2));
+      box = [
+        map.x(this.refCentre) - (metres * map.scale) / 2,
+        top,
+        metres * map.scale,
+        vb[1] + vb[3] - top,
+      ];
+    }
+    this.zoomViewBox = box
       .map(function (v) {
         return v.toFixed(2);
       })
@@ -364,13 +433,10 @@
       ref = this.ref,
       p = f.poses,
       e = this.extent(p);
-    if (e.hi - e.lo > this.span || e.top > this.top) {
-      // a live body reaching further than the recording did: widen the window to it
-      this.span = Math.max(this.span, e.hi - e.lo);
-      this.top = Math.max(this.top, e.top);
-      this.frameWindow();
-    }
-    var cam = e.centre - this.refCentre; // the body's middle stays in the middle
+    // a live body reaching further than the recording did: widen the window to it
+    if (this.reach(e)) this.frameWindow();
+    // the body's middle stays in the middle; a robot that stays put stays where it is
+    var cam = this.staysPut ? 0 : e.centre - this.refCentre;
     for (var i = 0; i < this.geoms.length; i++) {
       var g = this.geoms[i],
         b = g.body * 3;
@@ -631,6 +697,30 @@
     if (!prefersReducedMotion()) this.play();
   }
 
+  /* Live.controls: what the reader may do to the live body besides Reset
+   * (build_site/player.py LIVE_RULES names the same; templates/player.html renders the
+   * element of each a robot offers), each bound to its element here. */
+  var CONTROLS = {
+    // push the torso backwards, or away from where the reader clicks the drawing
+    shove: function (player, el) {
+      el.addEventListener("click", function () {
+        player.shove(-1);
+      });
+      player.svg.addEventListener("click", function (ev) {
+        if (player.mode !== "live" || !player.sim) return;
+        var r = player.svg.getBoundingClientRect();
+        player.shove(ev.clientX < r.left + r.width / 2 ? 1 : -1);
+      });
+    },
+    // the torso's mass scale, as QuadrupedEnv.set_torso_mass_scale
+    mass: function (player, el) {
+      el.addEventListener("input", function () {
+        if (player.sim) player.sim.setMassScale(Number(el.value));
+        player.readout("mass", Number(el.value).toFixed(2) + "x");
+      });
+    },
+  };
+
   Player.prototype.$ = function (act) {
     return this.root.querySelector('[data-act="' + act + '"]');
   };
@@ -660,11 +750,10 @@
     this.$("recorded").addEventListener("click", function () {
       self.toRecorded();
     });
-    var shove = this.$("shove"); // only where the robot offers one
-    if (shove)
-      shove.addEventListener("click", function () {
-        self.shove(-1);
-      });
+    for (var name in CONTROLS) {
+      var el = this.$(name); // only where the robot offers it
+      if (el) CONTROLS[name](this, el);
+    }
     this.$("reset").addEventListener("click", function () {
       self.resetLive();
     });
@@ -673,18 +762,6 @@
       toFinal.addEventListener("click", function () {
         self.choosePolicy("final");
       });
-    var mass = this.$("mass"); // likewise
-    if (mass)
-      mass.addEventListener("input", function () {
-        if (self.sim) self.sim.setMassScale(Number(mass.value));
-        self.readout("mass", Number(mass.value).toFixed(2) + "x");
-      });
-    this.svg.addEventListener("click", function (ev) {
-      // push the torso away from where the reader clicked
-      if (self.mode !== "live" || !self.sim || !shove) return;
-      var r = self.svg.getBoundingClientRect();
-      self.shove(ev.clientX < r.left + r.width / 2 ? 1 : -1);
-    });
     this.root.addEventListener("keydown", function (ev) {
       if (ev.target.closest("input, select, button") && ev.key !== "Escape") return;
       if (ev.key === " " || ev.key === "k") {
@@ -711,17 +788,18 @@
     show(this.status, !!text);
   };
 
+  /* Draws frame `f` and its readouts, each also on the root as data-<name> (for
+   * tests: data-upright-time for upright_time). */
   Player.prototype.show = function (f) {
     this.viewer.draw(f, this.mode === "live");
-    if (f.distance !== undefined) {
-      this.readout("distance", fmtDistance(f.distance));
-      this.root.dataset.distance = String(f.distance);
-    }
-    if (f.speed !== undefined) this.readout("speed", signed(f.speed, 3) + " m/s");
-    if (f.angle !== undefined) {
-      this.readout("angle", signed((f.angle * 180) / Math.PI, 0) + "\u00b0");
-      this.root.dataset.angle = String(f.angle);
-    }
+    this.rec.readouts.forEach(function (name) {
+      if (f[name] === undefined) return;
+      this.readout(name, READOUTS[name].text(f[name]));
+      var key = name.replace(/_(\w)/g, function (m, c) {
+        return c.toUpperCase();
+      });
+      this.root.dataset[key] = String(f[name]);
+    }, this);
     this.readout("step", f.step + " / " + this.rec.episode_steps);
     if (this.mode === "recorded") this.$("scrub").value = String(f.step);
     this.root.dataset.step = String(f.step);

@@ -45,7 +45,8 @@ class Live:
     and what it shows of it, recorded and live (player.py, player.js, player.html):
     each field names rules written there after the env's own Python, so a robot whose
     env works like one already there needs only a row here, and a new kind of env one
-    rule there."""
+    rule there. build_site/player.py `LIVE_RULES` lists the names there are; the build
+    fails on a row that names another."""
 
     action: str
     """How an action becomes ctrl: "servo_targets" (the spec's default_pose plus
@@ -63,8 +64,10 @@ class Live:
     as the recorded rollout has it."""
     readouts: tuple[str, ...]
     """What the player reads out beside the step, recorded and live: "distance" and
-    "speed" (the root body's travel along x and its forward velocity) or "angle" (the
-    trace of that name, in degrees)."""
+    "speed" (the root body's travel along x and its forward velocity), "angle" (the
+    trace of that name, in degrees), "upright_time" (the seconds so far whose control
+    steps ended with that angle within the spec's `upright_within`: the env's own
+    upright rule, so it ends at the episode's `upright_time`)."""
     controls: tuple[str, ...] = ()
     """What the reader may do to the live body besides reset: "shove" (the spec's
     shove), "mass" (the torso's mass scale)."""
@@ -195,7 +198,9 @@ ROBOTS = (
                 Baseline("swing_up", "the energy pump with a PD catch", "swing-up"),
             ),
             skill="swing-up",
-            live=Live("torque", "angle_draw", "truncation", "angle", ("angle",)),
+            live=Live(
+                "torque", "angle_draw", "truncation", "angle", ("angle", "upright_time")
+            ),
             scripted="swing_up",
         ),
         ("angle",),

@@ -96,9 +96,8 @@ contrast against what is painted behind its middle (the page's background, then 
 filled shape before it in paint order that covers that point, composited with its
 opacity). axe-core does not look at text inside SVG."""
 
-_OUTSIDE = """(label) => {
-  const svg = document.querySelector('.z2r-stage svg'), box = svg.getBoundingClientRect();
-  const out = [];
+_GEOM_POINTS = """() => {
+  const svg = document.querySelector('.z2r-stage svg'), out = [];
   for (const el of svg.querySelectorAll('[id^="hero-geom-"]')) {
     const m = el.getScreenCTM(), k = Math.hypot(m.a, m.b);
     const line = el.tagName === 'line';
@@ -106,14 +105,24 @@ _OUTSIDE = """(label) => {
     const r = line ? parseFloat(getComputedStyle(el).strokeWidth) / 2 : el.r.baseVal.value;
     for (const [x, y] of pts) {
       const p = new DOMPoint(x.baseVal.value, y.baseVal.value).matrixTransform(m);
-      if (p.x - r * k < box.left - 0.5 || p.x + r * k > box.right + 0.5 ||
-          p.y - r * k < box.top - 0.5 || p.y + r * k > box.bottom + 0.5)
-        out.push(`${label}: ${el.id} at (${Math.round(p.x - box.left)}, ` +
-          `${Math.round(p.y - box.top)}) in a ${Math.round(box.width)}x${Math.round(box.height)} viewer`);
+      out.push({id: el.id, x: p.x, y: p.y, r: r * k});
     }
   }
   return out;
 }"""  # noqa: E501
+"""Each of the robot's geoms as drawn now, in CSS px: a line's end points and a
+circle's centre, each with its pad (half the line's stroke, the circle's radius)."""
+
+_OUTSIDE = f"""(label) => {{
+  const box = document.querySelector('.z2r-stage svg').getBoundingClientRect(), out = [];
+  for (const p of ({_GEOM_POINTS})()) {{
+    if (p.x - p.r < box.left - 0.5 || p.x + p.r > box.right + 0.5 ||
+        p.y - p.r < box.top - 0.5 || p.y + p.r > box.bottom + 0.5)
+      out.push(`${{label}}: ${{p.id}} at (${{Math.round(p.x - box.left)}}, ` +
+        `${{Math.round(p.y - box.top)}}) in a ${{Math.round(box.width)}}x${{Math.round(box.height)}} viewer`);
+  }}
+  return out;
+}}"""  # noqa: E501
 """The robot's geoms (a line's end points padded by half its stroke, a circle padded by
 its radius) that reach outside the viewer's box as it is drawn now."""
 
@@ -142,3 +151,34 @@ GEOMS_IN_VIEW_LIVE = f"""async (shoveAt) => {{
 }}"""
 """Live play, one control step at a time from the hero's start, shoved once, every frame
 checked by _OUTSIDE."""
+
+SWEEP = f"""() => {{
+  const points = {_GEOM_POINTS}, scrub = document.querySelector('.z2r-player [data-act="scrub"]');
+  let left = Infinity, right = -Infinity, top = Infinity, bottom = -Infinity;
+  for (let i = 0; i <= Number(scrub.max); i++) {{
+    scrub.value = String(i);
+    scrub.dispatchEvent(new Event('input'));
+    for (const p of points()) {{
+      left = Math.min(left, p.x - p.r); right = Math.max(right, p.x + p.r);
+      top = Math.min(top, p.y - p.r); bottom = Math.max(bottom, p.y + p.r);
+    }}
+  }}
+  const box = document.querySelector('.z2r-stage svg').getBoundingClientRect();
+  return {{sweep: [right - left, bottom - top], viewer: [box.width, box.height]}};
+}}"""  # noqa: E501
+"""Where the robot's geoms reach over every frame of the recorded episode (scrubbed
+to each), and the viewer's size, in CSS px: how much of the view the motion fills."""
+
+GEOM_AT = f"""(ids) => {{
+  const points = {_GEOM_POINTS}, scrub = document.querySelector('.z2r-player [data-act="scrub"]');
+  const out = [];
+  for (let i = 0; i <= Number(scrub.max); i++) {{
+    scrub.value = String(i);
+    scrub.dispatchEvent(new Event('input'));
+    const all = points();
+    out.push(ids.map(id => all.filter(q => q.id === id).map(q => [q.x, q.y])));
+  }}
+  return out;
+}}"""  # noqa: E501
+"""Per frame of the recorded episode, where the drawn points of each geom of `ids`
+are (a line's two ends, a circle's centre), in CSS px."""

@@ -2,20 +2,32 @@
 sac.py runs) and its front page as a reader sees them, at 1280, 768 and 390 px, light
 and dark: the layout test's checks (nothing wider than its box unless it scrolls by
 design, every table fits at 1280 px, every SVG text at least 11 CSS px with AA
-contrast) and no console error, on posters drawn from the pendulum's page data."""
+contrast) and no console error, on posters drawn from the pendulum's page data.
+
+The player's close-up of a robot that stays put, on that course and on one over
+chapter 2.2's committed run (a swing-up to both sides and a balance): the camera holds
+still (the pole turns on its mount), every geom stays in the viewer on every frame,
+recorded and live, and the episode's sweep fills most of the view."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
-from test_build_pendulum_chapter import CHAPTER, make_course
+from test_build_pendulum_chapter import (
+    CHAPTER,
+    committed_run_landed,
+    make_committed_course,
+    make_course,
+)
 
 from build_site import write
 
 from . import layout
 from .test_layout import WIDE, WIDTHS, _open
 from .test_layout import screenshots as layout_screenshots
+from .test_player import go_live
 
 pytestmark = pytest.mark.browser
 screenshots = layout_screenshots  # the layout test's fixture: one folder per run
@@ -55,3 +67,71 @@ def test_the_pendulum_pages_read_at_every_width(
             assert text["checked"] > 20, (where, text)
         found += [f"{where}: {p}" for p in text["problems"]]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
+
+
+@pytest.fixture(scope="module", params=["tiny runs", "committed run"])
+def player_site(request, pendulum_site, tmp_path_factory) -> Path:
+    """The chapter's site over the tiny runs, or over chapter 2.2's committed run."""
+    if request.param == "tiny runs":
+        return pendulum_site
+    if not committed_run_landed():
+        pytest.skip("chapter 2.2's reference run has not landed")
+    root = make_committed_course(tmp_path_factory.mktemp("pendulum-real") / "course")
+    diags = write.build(root, root / "site", strict=True)
+    assert not diags.failed(strict=True), diags.report()
+    return root / "site"
+
+
+def _player(new_page, site: Path, width: int):
+    page = _open(new_page, (site / CHAPTER / "index.html").as_uri(), width, "light")
+    page.wait_for_selector(".z2r-player.z2r-js")
+    return page
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_whole_pendulum_stays_in_view_on_every_frame(new_page, player_site, width):
+    seen = _player(new_page, player_site, width).evaluate(layout.GEOMS_IN_VIEW)
+    assert seen["frames"] > 100, seen
+    assert not seen["outside"], (
+        f"{len(seen['outside'])} geom positions outside the viewer, first: "
+        + "\n".join(seen["outside"][:10])
+    )
+
+
+def test_the_whole_pendulum_stays_in_view_live(new_page, player_site):
+    """The same framing in Live: the actor on MuJoCo in the page (nothing to shove)."""
+    page = _player(new_page, player_site, 390)
+    go_live(page)
+    seen = page.evaluate(layout.GEOMS_IN_VIEW_LIVE, -1)
+    assert seen["frames"] > 100, seen
+    assert not seen["outside"], (
+        f"{len(seen['outside'])} geom positions outside the viewer, first: "
+        + "\n".join(seen["outside"][:10])
+    )
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_pendulums_sweep_fills_most_of_the_view(new_page, player_site, width):
+    """Framed tightly: over the recorded episode the pole reaches across at least
+    60% of the viewer's smaller side, both across and up and down (the camera frames
+    a robot that stays put by its sweep, to both sides, not by the quadruped's 2.4 m
+    window over the whole poster; a camera that followed the pole's middle drew it
+    swinging over less than half the width)."""
+    got = _player(new_page, player_site, width).evaluate(layout.SWEEP)
+    assert min(got["sweep"]) >= 0.6 * min(got["viewer"]), got
+
+
+def test_the_pole_turns_on_its_mount(new_page, player_site):
+    """The camera holds still for a robot that stays put: on every frame the pole's
+    hinge end is drawn where the mount is (a camera that followed the pole's middle
+    would carry the hinge off the mount as it swings)."""
+    page = _player(new_page, player_site, 768)
+    frames = page.evaluate(layout.GEOM_AT, ["hero-geom-pole", "hero-geom-mount"])
+    mount = frames[0][1][0]  # a cylinder along y: both its ends are its centre
+    end = min((0, 1), key=lambda k: math.dist(frames[0][0][k], mount))  # the hinge
+    off = [
+        (i, round(pole[end][0] - mount[0][0], 1), round(pole[end][1] - mount[0][1], 1))
+        for i, (pole, mount) in enumerate(frames)
+        if math.dist(pole[end], mount[0]) > 1
+    ]
+    assert len(frames) > 100 and not off, f"{len(off)} frames, first: {off[:5]}"

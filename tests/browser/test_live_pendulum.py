@@ -14,12 +14,18 @@ import math
 import numpy as np
 import onnxruntime as ort
 import pytest
-from test_build_pendulum_chapter import CHAPTER, make_course
+from test_build_pendulum_chapter import (
+    CHAPTER,
+    committed_run_landed,
+    make_committed_course,
+    make_course,
+)
 
 from build_site import player, write
+from build_site.values import format_kind
 from common.envs.pendulum import PendulumEnv
 from common.envs.pendulum.config import MJCF_PATH
-from common.formats import actor_onnx
+from common.formats import actor_onnx, kinds
 
 from .test_player import go_live, open_player
 from .test_player_controls import mulberry32
@@ -27,18 +33,34 @@ from .test_player_controls import mulberry32
 pytestmark = pytest.mark.browser
 
 
-@pytest.fixture(scope="module")
-def pendulum(tmp_path_factory) -> dict:
-    """The course built --strict; its page's URL, the run's hero rollout and ONNX."""
-    root = make_course(tmp_path_factory.mktemp("pendulum-live") / "course")
+def built(root) -> dict:
+    """The course at `root` built --strict; its page's URL, the run's record, its hero
+    rollout and ONNX."""
     diags = write.build(root, root / "site", strict=True)
     assert not diags.failed(strict=True), diags.report()
     art = root / "policies" / CHAPTER
     return {
         "url": (root / "site" / CHAPTER / "index.html").as_uri(),
+        "run": json.loads((art / "run.json").read_text()),
         "rollout": json.loads((art / "hero_rollout.json").read_text()),
         "onnx": (art / actor_onnx.FILE).read_bytes(),
     }
+
+
+@pytest.fixture(scope="module")
+def pendulum(tmp_path_factory) -> dict:
+    """The course of tiny sac.py runs, built."""
+    return built(make_course(tmp_path_factory.mktemp("pendulum-live") / "course"))
+
+
+@pytest.fixture(scope="module")
+def balancing(tmp_path_factory) -> dict:
+    """The course over chapter 2.2's committed run, built: its hero swings up and
+    balances (the tiny runs' never do, so their time upright is always 0)."""
+    if not committed_run_landed():
+        pytest.skip("chapter 2.2's reference run has not landed")
+    root = make_committed_course(tmp_path_factory.mktemp("pendulum-real") / "course")
+    return built(root)
 
 
 @pytest.fixture
@@ -68,7 +90,7 @@ def test_the_builder_ships_the_pendulums_live_rules(pendulum):
         "reset": "angle_draw",
         "ending": "truncation",
         "trace": "angle",
-        "readouts": ["angle"],
+        "readouts": ["angle", "upright_time"],
         "controls": [],
         "gait": False,
     }
@@ -184,7 +206,10 @@ def test_the_pendulum_offers_no_shove_and_no_mass(live_page):
         return out; }"""
     )
     assert got["controls"] == []
-    assert got["shove"].startswith("the env spec has no shove")
+    assert got["shove"] == (
+        "the robot's env spec has no shove "
+        '(env_spec()["shove"]: its body, axis, force_n and control_steps)'
+    ), "the message names no robot: it is every robot's without a shove"
     assert got["mass"] == "the env spec names no torso_body whose mass could change"
 
 
@@ -262,3 +287,68 @@ def test_live_plays_the_pendulum_and_reads_out_the_live_angle(live_page):
     )
     assert got["mode"] == "live" and got["shown"] == got["step"] > 10
     assert got["angle"] == got["sim"]
+
+
+def seconds_text(value: float) -> str:
+    """The readout's text for `value` seconds: the site's duration format."""
+    return format_kind(kinds.DURATION, value)
+
+
+def upright_so_far(rollout: dict) -> list[float]:
+    """Python's time upright after each state of `rollout`: its control steps so far
+    whose env info said "upright" (|angle| within the spec's upright_within, the
+    angle each step left), times the control period, as evaluate.py counts."""
+    within, period = (
+        rollout["spec"]["upright_within"],
+        rollout["spec"]["control_period"],
+    )
+    steps = np.cumsum([0] + [abs(a) <= within for a in rollout["angle"][1:]])
+    return [int(k) * period for k in steps]
+
+
+def test_recorded_playback_reads_out_the_time_upright_so_far(new_page, balancing):
+    """The recorded hero ticks "time upright" as it plays: after each step it reads
+    the seconds the episode has spent upright so far, and at the end exactly the run
+    record's hero upright_time (what PendulumEnv measured)."""
+    rollout, hero = balancing["rollout"], balancing["run"]["hero"]["summary"]
+    page, _ = new_page(reduced_motion="reduce")  # no autoplay: the test scrubs
+    root = open_player(page, balancing["url"])
+    got = page.evaluate(
+        """() => { const p = Z2RPlayer.players[0], out = [];
+        for (let i = 0; i < p.source.length; i++) { p.seek(i);
+            out.push(Number(p.root.dataset.uprightTime)); }
+        return out; }"""
+    )
+    assert got == upright_so_far(rollout)
+    assert got[-1] == hero["upright_time"] > 0
+    assert int(root.get_attribute("data-step")) == rollout["steps"]
+    assert page.inner_text('[data-readout="upright_time"]') == seconds_text(
+        hero["upright_time"]
+    )
+    label = page.inner_text(".z2r-readouts span:has([data-readout=upright_time])")
+    assert label.startswith("time upright ")
+
+
+def test_live_counts_the_time_upright_as_pendulum_env_does(new_page, balancing):
+    """Live from the recorded start, driven by the recorded actions: the sim's time
+    upright after every step is PendulumEnv's (the env's own upright rule), and the
+    page's readout shows the sim's at the end: the episode's upright_time."""
+    rollout = balancing["rollout"]
+    live_page, _ = new_page()
+    open_player(live_page, balancing["url"])
+    go_live(live_page)
+    got = live_page.evaluate(
+        """(actions) => { const p = Z2RPlayer.players[0], s = p.sim;
+        s.reset(s.policy.initial.seed); const out = [s.frame().upright_time];
+        for (const a of actions) {
+            s.applyAndStep(a); out.push(s.frame().upright_time); }
+        p.show(s.frame());
+        return {seconds: out, shown: Number(p.root.dataset.uprightTime)}; }""",
+        rollout["action"],
+    )
+    want = upright_so_far(rollout)
+    assert got["seconds"] == want
+    assert got["shown"] == want[-1] == rollout["summary"]["upright_time"]
+    assert live_page.inner_text('[data-readout="upright_time"]') == seconds_text(
+        want[-1]
+    )
