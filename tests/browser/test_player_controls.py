@@ -288,8 +288,8 @@ def test_shove_on_an_env_without_one_says_so(new_page, server):
     )
     page.click('[data-act="shove"]')
     assert page.inner_text(".z2r-status") == (
-        'Shove is unavailable: the env spec has no shove (env_spec()["shove"] in '
-        "common/envs/quadruped/spec.py)."
+        "Shove is unavailable: the robot's env spec has no shove "
+        '(env_spec()["shove"]: its body, axis, force_n and control_steps).'
     )
     force = page.evaluate(
         "async () => { const s = Z2RPlayer.players[0].sim; await s.run(2); "
