@@ -105,6 +105,8 @@ def curve_svg(
     levels = [value for value, _, _ in lines]
     x_max = max(total_steps, steps[-1])
     lows, highs = [m - s for m, s in zip(mean, sd)], [m + s for m, s in zip(mean, sd)]
+    if outcome.lowest is not None:  # the band stops where the measure does
+        lows = [max(low, outcome.lowest) for low in lows]
     y_ticks = nice_ticks(
         min(lows + levels + [0.0]), max(highs + levels + [outcome.learned_above])
     )

@@ -27,6 +27,9 @@ class Outcome:
     """How the page formats `measure` (common/formats/kinds.py: metres, seconds)."""
     noun: str
     """`measure` in words, for axis labels and captions ("forward distance")."""
+    lowest: float | None = None
+    """The least value `measure` can take (0 s upright), where the curve's band of one
+    standard deviation stops; None for one with no floor (a walk can go backwards)."""
     terminates: bool = True
     """Whether an episode can end before its time limit (the quadruped falls). A task
     that cannot (the pendulum runs every episode to its limit) has no "stays up" count

@@ -42,3 +42,14 @@ def test_the_real_course_builds_strict(tmp_path):
     page = (site / "ch2.5_walk" / "index.html").read_text(encoding="utf-8")
     svgs = {el.attrs.get("id") for el in parse_html(page).iter("svg")}
     assert {"hero-svg", "gait-svg", "training-curve-svg", "baselines-svg"} <= svgs
+    pendulum = parse_html((site / "ch2.2_sac" / "index.html").read_text("utf-8"))
+    curve = next(
+        el for el in pendulum.iter("svg") if el.attrs.get("id") == "training-curve-svg"
+    )
+    ticks = [
+        float(t.text())
+        for t in curve.iter("text")
+        if t.attrs.get("class") == "tick-label" and t.attrs.get("text-anchor") == "end"
+    ]
+    # its first evaluations' band (0.02 s +- 0.06 s) stops at no time at all
+    assert ticks and min(ticks) == 0.0, ticks

@@ -185,6 +185,7 @@ ROBOTS = (
             "balances",
             kinds.DURATION,
             "time upright",
+            lowest=0.0,
             terminates=False,
         ),
         RobotPage(
