@@ -388,3 +388,40 @@ def test_live_counts_the_time_upright_as_pendulum_env_does(new_page, balancing):
     assert live_page.inner_text('[data-readout="upright_time"]') == seconds_text(
         want[-1]
     )
+
+
+def test_a_curve_point_plays_that_snapshots_swing_up_recorded_and_live(
+    new_page, real_chapter
+):
+    """Watching it learn on chapter 2.2: the point where the mean first balances
+    shows that snapshot's recorded episode (its time upright at the end), and Live
+    then runs that snapshot's own actor along the same swing-up."""
+    art = REPO_ROOT / "policies" / "ch2.2_sac"
+    run = json.loads((art / "run.json").read_text())
+    step = run["gait_emergence_step"]
+    snap = next(s for s in run["snapshots"] if s["step"] == step)
+    recorded = json.loads((art / snap["rollout"]).read_text())
+    page, _ = new_page(reduced_motion="reduce")
+    open_player(page, real_chapter["url"])
+    page.click(f'#training-curve-svg .tc-point[data-step="{step}"]')
+    page.wait_for_function(
+        f"() => {{ const r = document.querySelector('.z2r-player');"
+        f" return r.dataset.policy === '{step}'"
+        " && r.dataset.policyState === 'ready'; }"
+    )
+    end = page.evaluate(
+        """() => { const p = Z2RPlayer.players[0]; p.pause();
+        p.seek(p.source.length - 1); return Number(p.root.dataset.uprightTime); }"""
+    )
+    assert end == recorded["summary"]["upright_time"]
+    assert page.inner_text('[data-readout="policy"]') == (
+        f"the snapshot after {step:,} of {run['total_steps']:,} env steps"
+    )
+    go_live(page)
+    trace = page.evaluate(
+        """async (n) => { const s = Z2RPlayer.players[0].sim;
+        s.reset(s.policy.initial.seed); return await s.run(n); }""",
+        recorded["steps"] + 1,
+    )
+    err = np.abs(np.array(trace) - np.array(recorded["angle"][1:])).max()
+    assert err < 1e-6, f"the snapshot's live angle parts by {err:.1e} rad"
