@@ -88,6 +88,10 @@ FORMATS: dict[str, tuple[str, Callable]] = {
     k.RETURN: ("1 decimal: 179.1", lambda v: f"{float(v):,.1f}"),
     k.RADIANS: ("radians: 0.5 rad", lambda v: f"{float(v):g} rad"),
     k.NEWTONS: ("newtons: 60 N", lambda v: f"{float(v):g} N"),
+    k.NEWTON_METRES: (
+        "a torque, 3 significant digits: 4.91 N·m",
+        lambda v: f"{float(v):.3g} N·m",
+    ),
     k.ID: ("an integer as written: 1000", lambda v: str(_int(v))),
     k.NUMBER: ("a plain number as written: 0.0003", lambda v: f"{float(v):g}"),
 }

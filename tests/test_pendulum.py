@@ -174,3 +174,16 @@ def test_the_hand_written_swing_up_balances_where_doing_nothing_never_does():
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.package)
 def test_a_robots_outcome_and_live_rules_agree_on_whether_episodes_end_early(robot):
     assert robot.outcome.terminates == (robot.page.live.ending != "truncation")
+
+
+def test_the_specs_torques_are_what_mujoco_applies():
+    """motor_max_torque is the hinge torque of full control, gravity_max_torque the
+    torque of gravity on the level pole: the numbers the page states, from the MJCF."""
+    spec, env = env_spec(), PendulumEnv()
+    model, data = env.model, env.data
+    hinge = model.joint(C.JOINT).dofadr[0]
+    data.qpos[:], data.qvel[:], data.ctrl[:] = math.pi / 2, 0.0, 1.0  # level, full on
+    mujoco.mj_forward(model, data)
+    assert data.qfrc_actuator[hinge] == pytest.approx(spec["motor_max_torque"])
+    assert abs(data.qfrc_bias[hinge]) == pytest.approx(spec["gravity_max_torque"])
+    assert spec["motor_max_torque"] < spec["gravity_max_torque"]

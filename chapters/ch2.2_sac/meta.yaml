@@ -15,6 +15,9 @@ claims:
   expr: >-
     run.final.stays_up == run.final.episodes
     and all(b.stays_up == b.episodes for b in [run.baselines.zero, run.baselines.random, run.baselines.swing_up])
+- id: the-motor-cannot-hold-the-pole-level
+  text: the motor cannot lift the pole straight up from hanging, or even hold it level
+  expr: spec.motor_max_torque < spec.gravity_max_torque
 - id: doing-nothing-never-balances
   text: neither zero nor random torque ever gets the pole up
   expr: run.baselines.zero.upright_time.max < 1 and run.baselines.random.upright_time.max < 1

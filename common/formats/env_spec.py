@@ -20,6 +20,8 @@ KINDS = {
     "substeps": k.COUNT,
     "episode_steps": k.STEPS,
     "upright_within": k.RADIANS,
+    "motor_max_torque": k.NEWTON_METRES,
+    "gravity_max_torque": k.NEWTON_METRES,
     "reset": {"height": k.METRES, "joint_jitter": k.RADIANS},
     "fall": {"min_height": k.METRES, "min_upright": k.NUMBER},
     "shove": {"force_n": k.NEWTONS, "control_steps": k.STEPS},

@@ -43,6 +43,8 @@ RADIANS = "radians"
 """An angle or an angle per unit of action: 0.5 rad."""
 NEWTONS = "newtons"
 """A force: 60 N."""
+NEWTON_METRES = "newton-metres"
+"""A torque, 3 significant digits: 4.91 N·m."""
 ID = "id"
 """A seed, an index or another identifier: 1000, no thousands separator."""
 NUMBER = "number"
@@ -65,6 +67,7 @@ KINDS = (
     RETURN,
     RADIANS,
     NEWTONS,
+    NEWTON_METRES,
     ID,
     NUMBER,
 )

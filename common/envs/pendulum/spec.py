@@ -12,6 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from functools import cache
+
+import mujoco
+import numpy as np
 
 from ...atomic import atomic_write_text
 from . import config as C
@@ -47,6 +51,7 @@ def env_spec() -> dict:
         },
         "terminates": False,
         "upright_within": C.UPRIGHT_WITHIN,
+        **torques(),
         "reward": {
             "weights": dict(C.REWARD_WEIGHTS),
             "terms": {
@@ -54,6 +59,23 @@ def env_spec() -> dict:
                 "effort": "action^2",
             },
         },
+    }
+
+
+@cache
+def torques() -> dict:
+    """The two torques the task is about, read from the MJCF itself so no page or
+    comment restates them: the most the motor gives (its gear times the end of its
+    control range) and the most gravity exerts about the hinge (the pole's mass times g
+    times the distance to its centre of mass, with the pole level)."""
+    model = mujoco.MjModel.from_xml_path(str(C.MJCF_PATH))
+    motor = model.actuator(C.ACTUATOR)
+    pole = model.body(C.POLE_BODY)
+    return {
+        "motor_max_torque": float(motor.gear[0] * motor.ctrlrange[1]),
+        "gravity_max_torque": float(
+            pole.mass[0] * np.linalg.norm(model.opt.gravity) * np.linalg.norm(pole.ipos)
+        ),
     }
 
 
