@@ -26,10 +26,12 @@ claims:
   expr: run.baselines.swing_up.upright_time.min > 5
 - id: learned-balances-like-the-hand-controller
   text: the learned policy balances about as long as the hand-written swing-up, on average
-  expr: abs(run.final.upright_time.mean - run.baselines.swing_up.upright_time.mean) < 0.5
+  expr: >-
+    abs(run.final.upright_time.mean - run.baselines.swing_up.upright_time.mean) < 0.5
+    and abs(seeds_pooled.upright_time.mean - run.baselines.swing_up.upright_time.mean) < 0.5
 - id: balances-within-budget
-  text: the reference run's mean held-out time upright passes five seconds well within its budget
-  expr: reference_run.gait_emergence_step <= reference_run.total_steps / 2
+  text: every seed's mean held-out time upright passes five seconds well within its budget
+  expr: all(s.gait_emergence_step <= reference_run.total_steps / 2 for s in seeds)
 - id: every-seed-balances
   text: every seed's final policy balances, on average over its held-out starts
   expr: len(seeds) == 3 and all(s.final.upright_time.mean > 5 for s in seeds)
