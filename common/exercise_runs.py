@@ -164,6 +164,29 @@ def mean_gap(a, b) -> dict:
     }
 
 
+def describe(data: dict, outcome, gap: tuple[str, str] | None = None) -> str:
+    """The lines a check or the recording step prints about an exercise's runs: each
+    arm's seeds by the task's Outcome (and how many starts stayed up, where an episode
+    can end early), then `gap` = (its key in `data`, its words: "tuned - fixed")."""
+    lines = []
+    for arm, runs in data["arms"].items():
+        for run in runs:
+            final, d = run["final"], run["final"][outcome.measure]
+            up = f", stays up {final['stays_up']}/{final['episodes']}"
+            lines.append(
+                f"  {arm:<15} seed {run['seed']}: {outcome.label} {d['mean']:+.3f} ± "
+                f"{d['sd']:.3f} {outcome.unit}{up if outcome.terminates else ''}  "
+                f"({run['run_record']})"
+            )
+    if gap is not None and gap[0] in data:
+        g = data[gap[0]]
+        lines.append(
+            f"  {gap[1]}: {g['mean']:+.3f} {outcome.unit}, 95% interval "
+            f"[{g['low']:+.3f}, {g['high']:+.3f}] over every start of every seed"
+        )
+    return "\n".join(lines)
+
+
 def write_results(path: Path, data: dict, cost: dict) -> Path:
     """A chapter's results/<id>.json (format zero2robot-exercise/1): the author's step
     only. `minutes` is the sweep's wall clock, the time of the reader's Run."""

@@ -74,20 +74,7 @@ def measure(name: str, records: list[dict]) -> dict:
 
 def describe(name: str, data: dict) -> str:
     """The lines a check or the recording step prints about what it measured."""
-    lines = []
-    for arm, runs in data["arms"].items():
-        for run in runs:
-            d = run["final"][OUTCOME.measure]
-            lines.append(
-                f"  {arm:<6} seed {run['seed']}: {OUTCOME.label} {d['mean']:.3f} ± "
-                f"{d['sd']:.3f} {OUTCOME.unit}  ({run['run_record']})"
-            )
-    g = data["upright_gap"]
-    lines.append(
-        f"  tuned - fixed: {g['mean']:+.3f} {OUTCOME.unit}, 95% interval "
-        f"[{g['low']:+.3f}, {g['high']:+.3f}] over every start of every seed"
-    )
-    return "\n".join(lines)
+    return exercise_runs.describe(data, OUTCOME, ("upright_gap", "tuned - fixed"))
 
 
 def write_results(name: str, data: dict, cost: dict) -> Path:

@@ -21,12 +21,14 @@ REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
 
 from common import exercise_runs  # noqa: E402
+from common.envs import robot_for_dir  # noqa: E402
 from common.exercise_runs import READER_RUNS  # noqa: E402
 from common.stats import MEASURES  # noqa: E402
 
 AUTHOR_RUNS = HERE / "runs"
 """Where the author's recording step trains, apart from any reader's runs."""
 RESULTS = HERE / "results"
+OUTCOME = robot_for_dir(REPO / "common" / "envs" / "quadruped").outcome
 WALKS_AT = 0.5
 """Metres: a seed walks when its final policy's mean distance is beyond this."""
 
@@ -87,22 +89,7 @@ def measure(name: str, records: list[dict]) -> dict:
 
 def describe(name: str, data: dict) -> str:
     """The lines a check or the recording step prints about what it measured."""
-    lines = []
-    for arm, runs in data["arms"].items():
-        for run in runs:
-            d = run["final"]["forward_distance"]
-            lines.append(
-                f"  {arm:<15} seed {run['seed']}: fwd_dist {d['mean']:+.3f} ± "
-                f"{d['sd']:.3f} m, stays up {run['final']['stays_up']}/"
-                f"{run['final']['episodes']}  ({run['run_record']})"
-            )
-    if "distance_gap" in data:
-        g = data["distance_gap"]
-        lines.append(
-            f"  full - blind: {g['mean']:+.3f} m, 95% interval "
-            f"[{g['low']:+.3f}, {g['high']:+.3f}] over every start of every seed"
-        )
-    return "\n".join(lines)
+    return exercise_runs.describe(data, OUTCOME, ("distance_gap", "full - blind"))
 
 
 def write_results(name: str, data: dict, cost: dict) -> Path:
