@@ -32,9 +32,10 @@ from common.formats.episode import SUMMARY_KEYS
 
 from .sources import escapes, read_text
 
-RUN, ROLLOUT, ACTOR = R.FILE, rollout_format.FILE, actor_onnx.FILE
+RUN, ROLLOUT = R.FILE, rollout_format.FILE
 CURVE, EVALS, LOG = R.CURVE_FILE, R.EVALS_FILE, R.LOG_FILE
-FILES = (RUN, ROLLOUT, ACTOR, CURVE, EVALS, LOG)
+FILES = (RUN, ROLLOUT, CURVE, EVALS, LOG)
+"""A run folder's files besides its actor, which the run record names (`actor`)."""
 MIXED_HELP = (
     "the files of one run do not belong together (a run interrupted while writing "
     "its artifacts, or a file copied from another run): rerun the training command, "
@@ -76,8 +77,9 @@ def load_artifacts(
 
     The run record comes back on its own when another artifact is bad, so meta.yaml can
     still be checked against it in the same run."""
-    found = {}
-    for name in FILES:
+    found: dict[str, bytes] = {}
+
+    def read(name: str) -> None:
         p = folder / name
         if escapes(root, p):
             diags.error(
@@ -86,8 +88,7 @@ def load_artifacts(
                 "path-escapes",
                 f"{name} links to {p.resolve()}, outside the course",
             )
-            continue
-        if not p.is_file():
+        elif not p.is_file():
             diags.error(
                 p,
                 1,
@@ -95,10 +96,17 @@ def load_artifacts(
                 f"{name} is missing from {diags.rel(folder)}: "
                 f"run the chapter's training command to produce it",
             )
-            continue
-        found[name] = p.read_bytes()
+        else:
+            found[name] = p.read_bytes()
+
+    for name in FILES:
+        read(name)
     before = len(diags.errors())
     run = _json(folder / RUN, found[RUN], diags) if RUN in found else None
+    actor = R.actor_file(run)  # when None, validating the record says why
+    if actor is not None:
+        read(actor)
+    files = (*FILES, actor)
     rollout = (
         _json(folder / ROLLOUT, found[ROLLOUT], diags) if ROLLOUT in found else None
     )
@@ -110,10 +118,10 @@ def load_artifacts(
     mjcf = _mjcf(root, folder, run, rollout, diags) if run_ok else None
     model = _model(mjcf, diags) if mjcf else None
     if run_ok:
-        _check_hashes(folder, run, found, diags)
+        _check_hashes(folder, run, found, files, diags)
     if rollout is not None and model is not None:
         if _check_pair(
-            robot, folder, "", rollout, found.get(ACTOR), model, None, diags
+            robot, folder, actor, rollout, found.get(actor), model, None, diags
         ):
             for snap in run["snapshots"]:
                 _check_snapshot(robot, folder, snap, model, diags)
@@ -134,7 +142,7 @@ def load_artifacts(
         else None
     )
     log = read_text(folder / LOG, diags) if LOG in found else None
-    if len(found) < len(FILES) or model is None or len(diags.errors()) > before:
+    if len(found) < len(files) or model is None or len(diags.errors()) > before:
         return None, run if run_ok else None
     return Artifacts(folder, run, rollout, curve, evals, log, mjcf, found), run
 
@@ -230,7 +238,7 @@ def _digest(data: bytes) -> str:
 
 
 def _check_hashes(
-    folder: Path, run: dict, found: dict[str, bytes], diags: Diagnostics
+    folder: Path, run: dict, found: dict[str, bytes], files, diags: Diagnostics
 ) -> None:
     """Every file the record names has the sha256 it records."""
     named = [(name, digest) for name, digest in run["artifact_sha256"].items()]
@@ -241,7 +249,7 @@ def _check_hashes(
         ]
     for rel, digest in named:
         p = folder / rel
-        if rel not in FILES and escapes(diags.root, p):
+        if rel not in files and escapes(diags.root, p):
             diags.error(
                 folder / RUN,
                 1,
@@ -255,7 +263,7 @@ def _check_hashes(
             else (p.read_bytes() if p.is_file() else None)
         )
         if data is None:
-            if rel not in FILES:  # the top-level files are reported missing already
+            if rel not in files:  # the top-level files are reported missing already
                 diags.error(
                     p,
                     1,
@@ -276,23 +284,24 @@ def _check_hashes(
 def _check_pair(
     robot: Robot,
     folder: Path,
-    prefix: str,
+    actor: str,
     rollout,
     onnx: bytes | None,
     model: mujoco.MjModel,
     step: int | None,
     diags: Diagnostics,
 ) -> bool:
-    """Validate a rollout and (when both are usable) the actor that recorded it."""
+    """Validate a rollout and (when both are usable) the actor that recorded it;
+    `actor` is the actor's path in the folder, the rollout its sibling."""
     ok = _report(
-        folder / prefix / ROLLOUT,
+        folder / Path(actor).parent / ROLLOUT,
         robot.rollout_problems(rollout, model.nq, model.nv),
         diags,
     )
     if ok and onnx is not None:
         problems = actor_onnx.validate(onnx, rollout, step)
         for message in problems:
-            diags.error(folder / prefix / ACTOR, 1, "onnx-invalid", message)
+            diags.error(folder / actor, 1, "onnx-invalid", message)
         ok = not problems
     return ok
 
@@ -306,11 +315,10 @@ def _check_snapshot(
         return  # reported by _check_hashes (outside the course, or missing)
     rollout = _json(rollout_path, rollout_path.read_bytes(), diags)
     if rollout is not None:
-        prefix = R.snapshot_dir(snap["step"])
         _check_pair(
             robot,
             folder,
-            prefix,
+            snap["onnx"],
             rollout,
             onnx_path.read_bytes(),
             model,

@@ -8,9 +8,9 @@ the builder computes the namespace from them on every build. What a page can nam
     run              the reference run's record (run.json), as written by walk.py
     spec             the env spec the hero rollout ran under
     reference_run    run's headline numbers: total_steps, wall_clock_minutes,
-                     cpu_steal_frac, gait_emergence_step, final, hero, baselines
+                     cpu_steal_frac, emergence_step, final, hero, baselines
     seeds            one entry per record in meta.yaml's `seed_runs`: seed, run_record,
-                     gait_emergence_step, the robot's Outcome verb (`walks`,
+                     emergence_step, the robot's Outcome verb (`walks`,
                      `balances`: its final mean past the Outcome's level), final (an
                      Aggregate), actor_sha256
                      (as the record names it), and each of the chapter's own
@@ -33,7 +33,6 @@ from pathlib import Path
 from common.diagnostics import Diagnostics
 from common.formats import env_spec, exercise, run_record
 from common.formats import kinds as k
-from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
 from common.outcome import Outcome
 from common.stats import aggregate
@@ -57,7 +56,7 @@ KINDS = {
         "total_steps": k.STEPS,
         "wall_clock_minutes": k.MINUTES,
         "cpu_steal_frac": k.FINE_SHARE,
-        "gait_emergence_step": k.STEPS,
+        "emergence_step": k.STEPS,
         "final": AGGREGATE_KINDS,
         "hero": run_record.KINDS["hero"],
         "baselines": run_record.KINDS["baselines"],
@@ -65,7 +64,7 @@ KINDS = {
     "seeds": [
         {
             "seed": k.ID,
-            "gait_emergence_step": k.STEPS,
+            "emergence_step": k.STEPS,
             "final": AGGREGATE_KINDS,
         }
     ],
@@ -102,13 +101,13 @@ def chapter_namespace(
             "total_steps": run["total_steps"],
             "wall_clock_minutes": run["wall_clock_s"] / 60.0,
             "cpu_steal_frac": run["machine"].get("cpu_steal_frac"),
-            "gait_emergence_step": run["gait_emergence_step"],
+            "emergence_step": run["emergence_step"],
             "final": run["final"],
             "hero": run["hero"],
             "baselines": run["baselines"],
         },
         "training_curve": curve_facts(
-            artifacts.curve, run["gait_emergence_step"], artifacts.robot.outcome
+            artifacts.curve, run["emergence_step"], artifacts.robot.outcome
         ),
     }
     seeds = seed_entries(meta, meta_path, artifacts, diags)
@@ -205,18 +204,20 @@ def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):
                 path,
                 1,
                 "artifact-malformed",
-                "final must be an Aggregate with per_start (a zero2robot-run/2 record)",
+                "final must be an Aggregate with per_start (a zero2robot-run/3 record)",
             )
             continue
         entries.append(
             {
                 "seed": record["seed"],
                 "run_record": rel,
-                "gait_emergence_step": record["gait_emergence_step"],
+                "emergence_step": record["emergence_step"],
                 outcome.learned: record["final"][outcome.measure]["mean"]
                 > outcome.learned_above,
                 "final": record["final"],
-                "actor_sha256": (record.get("artifact_sha256") or {}).get(ACTOR),
+                "actor_sha256": (record.get("artifact_sha256") or {}).get(
+                    record.get("actor")
+                ),
             }
         )
     return entries if len(entries) == len(paths) else None
@@ -233,9 +234,9 @@ def seed_record_problems(record, outcome: Outcome) -> list[str]:
         for key in ("seed", "total_steps")
         if not is_int(record.get(key))
     ]
-    step = record.get("gait_emergence_step", "absent")
+    step = record.get("emergence_step", "absent")
     if not (step is None or is_int(step)):
-        out.append(f"gait_emergence_step must be an integer or null, got {step!r}")
+        out.append(f"emergence_step must be an integer or null, got {step!r}")
     return out + aggregate_problems(
         "final", record.get("final"), measures=outcome.measures
     )

@@ -91,7 +91,7 @@ def poster(name: str, artifacts: Artifacts, mjcf: Path, cache: FigureCache) -> s
             lambda: curve_svg(
                 artifacts.curve,
                 run["baselines"],
-                run["gait_emergence_step"],
+                run["emergence_step"],
                 run["total_steps"],
                 artifacts.robot,
             ),

@@ -34,6 +34,7 @@ from common.diagnostics import Diagnostics
 from common.envs import Live, Robot, robot_for_spec
 from common.formats import actor_onnx
 from common.formats import rollout as rollout_format
+from common.formats import run_record
 
 from . import hero, vendor, yours
 
@@ -307,7 +308,7 @@ def policy_payload(onnx_bytes: bytes, rollout: dict, step: int | None) -> dict:
 
 @dataclass
 class Snapshot:
-    """One training snapshot (run.json `snapshots`, format zero2robot-run/2): the actor
+    """One training snapshot (run.json `snapshots`, format zero2robot-run/3): the actor
     at an evaluation point and its recorded episode from the hero start."""
 
     step: int
@@ -381,15 +382,18 @@ def player_context(
         Path(mjcf_path),
     )
     rollout_path = artifacts_dir / rollout_format.FILE
-    onnx_path = artifacts_dir / actor_onnx.FILE
+    run = read_run(artifacts_dir)
+    actor = run_record.actor_file(run) if run else None
+    onnx_path = artifacts_dir / (actor or f"<program>{actor_onnx.SUFFIX}")
     if not onnx_path.is_file():
         raise PlayerDataError(
-            onnx_path, "the ONNX actor live play runs is missing (walk.py writes it)"
+            onnx_path,
+            "the ONNX actor live play runs is missing (the chapter's program writes "
+            "it, and run.json names it)",
         )
     mjcf_text = mjcf_path.read_text(encoding="utf-8")
     model = mujoco.MjModel.from_xml_string(mjcf_text)
     _check_rollout(rollout, spec, model, rollout_path)
-    run = read_run(artifacts_dir)
     snapshots, total_steps = read_snapshots(artifacts_dir, run, spec, model)
 
     chapter = chapter_dir.name

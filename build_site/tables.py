@@ -97,8 +97,8 @@ def seeds_table(seeds, robot: Robot) -> Table:
         [
             format_kind(kinds.ID, s["seed"]),
             *_aggregate_cells(s["final"], robot),
-            format_kind(kinds.STEPS, s["gait_emergence_step"])
-            if s["gait_emergence_step"] is not None
+            format_kind(kinds.STEPS, s["emergence_step"])
+            if s["emergence_step"] is not None
             else "never",
         ]
         for s in seeds

@@ -22,6 +22,28 @@ def flag(default, help: str, valid: Valid | None = None):
     return field(default=default, metadata={"help": help, "valid": valid})
 
 
+def default(value, help: str | None = None):
+    """A chapter's own default for a flag its base config declares: the base's range
+    and --help line are kept, unless `help` says it in the chapter's own words."""
+    return field(default=value, metadata={"help": help, "inherited": True})
+
+
+def described(config_class, name: str) -> dict:
+    """A field's help and range, looked up through the bases for what a `default()`
+    left to them."""
+    meta: dict = {}
+    for cls in config_class.__mro__:
+        own = cls.__dict__.get("__dataclass_fields__", {}).get(name)
+        if own is None or own.metadata is None:
+            continue
+        for key in ("help", "valid"):
+            if meta.get(key) is None and own.metadata.get(key) is not None:
+                meta[key] = own.metadata[key]
+        if not own.metadata.get("inherited"):
+            break
+    return meta
+
+
 def _finite(v) -> bool:
     return not isinstance(v, float) or math.isfinite(v)
 
@@ -41,7 +63,7 @@ class FlagError(ValueError):
 def check_ranges(cfg) -> None:
     """Each field against its own range (NaN fails every range: no comparison holds)."""
     for f in fields(cfg):
-        valid, value = f.metadata.get("valid"), getattr(cfg, f.name)
+        valid, value = described(type(cfg), f.name).get("valid"), getattr(cfg, f.name)
         if valid is not None and not valid[0](value):
             raise FlagError(f"--{f.name} must be {valid[1]} (got {value!r})")
 
@@ -60,7 +82,7 @@ def parse_flags(
     parser = argparse.ArgumentParser(prog=prog, description=description)
     for f in fields(config_class):
         names = sorted({f"--{f.name}", f"--{f.name.replace('_', '-')}"})
-        help_line = f.metadata["help"]
+        help_line = described(config_class, f.name)["help"]
         if isinstance(f.default, bool):
             action = argparse.BooleanOptionalAction
             parser.add_argument(

@@ -102,3 +102,38 @@ def export_actor(
             f"{err:.3g} > {TOLERANCE:g} on {len(x)} observations; {path} not written"
         )
     atomic_write_bytes(path, data)
+
+
+def export_sac_actor(
+    actor: nn.Module,
+    path: Path,
+    *,
+    spec: dict,
+    producer: str,
+    seed: int,
+    total_steps: int,
+    step: int,
+    check_obs: np.ndarray,
+    obs_mask: np.ndarray,
+) -> None:
+    """A chapter's SAC actor (its `net` of Linear layers, `act` its deterministic
+    policy) as the ONNX file: `obs_mask` inside the graph, the env's spec and the run's
+    identity in its metadata. An entry the mask hides is a blind-velocity run's."""
+    layers = [m for m in actor.net if isinstance(m, nn.Linear)]
+    device = next(actor.parameters()).device
+    mask_t = torch.tensor(obs_mask, dtype=torch.float32, device=device)
+    metadata = {
+        actor_onnx.FINGERPRINT: json.dumps(spec),
+        "blind_velocity": json.dumps(bool((np.asarray(obs_mask) == 0).any())),
+        "producer": f"zero2robot {producer}",
+        "seed": str(seed),
+        "total_steps": str(total_steps),
+        "step": str(step),
+    }
+    export_actor(
+        DeterministicMLP(layers, spec["act_dim"], obs_mask),
+        path,
+        metadata,
+        check_obs,
+        act=lambda x: actor.act(x.to(device) * mask_t),
+    )

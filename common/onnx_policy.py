@@ -1,4 +1,5 @@
-"""An exported actor (walk_actor.onnx) as a policy the env's evaluate routines take.
+"""An exported actor (a chapter's <program>_actor.onnx) as a policy the env's evaluate
+routines take.
 
 The shipped file, run through onnxruntime, is what anyone can rerun: the trainer
 measures its snapshots and final actor this way, and so does the robustness grid.

@@ -89,9 +89,10 @@ def claim(out: Path, root: Path, resume: bool, fresh: bool) -> RunFolder:
     return run
 
 
-def swap_in(run: RunFolder) -> None:
-    """Move the staged set into --out with Ctrl-C held off; the checkpoint goes last,
-    so an interruption before it resumes straight into the swap."""
+def swap_in(run: RunFolder, artifacts: tuple[str, ...]) -> None:
+    """Move the staged set (the snapshots, `artifacts`, then the run record) into --out
+    with Ctrl-C held off; the checkpoint goes last, so an interruption before it
+    resumes straight into the swap."""
     held = {
         s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)
     }
@@ -102,7 +103,7 @@ def swap_in(run: RunFolder) -> None:
             os.replace(run.out / snapshots, old)
         if (run.stage / snapshots).exists():  # a run shorter than eval_every has none
             os.replace(run.stage / snapshots, run.out / snapshots)
-        for name in (*run_record.HASHED_ARTIFACTS, run_record.FILE):
+        for name in (*artifacts, run_record.FILE):
             os.replace(run.stage / name, run.out / name)
         shutil.rmtree(old, ignore_errors=True)
         run.stage.rmdir()

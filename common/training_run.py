@@ -111,6 +111,7 @@ class TrainingRun:
         self.cfg, self.program, self.root, self.measures = cfg, program, root, measures
         self.header = header
         self.outcome = robot_for_dir(measures.env_dir).outcome
+        self.actor_file = actor_onnx.file_for(program.name)
         self.parts: dict[str, object] = {}
         self.state = RunState(command=command_line(program, root))
         self.stop_signal: int | None = None
@@ -179,7 +180,7 @@ class TrainingRun:
         snapshot = run_record.snapshot_dir(step)
         folder = self.folder.stage / snapshot
         folder.mkdir(parents=True, exist_ok=True)
-        onnx_path, rollout_path = folder / actor_onnx.FILE, folder / rollout_format.FILE
+        onnx_path, rollout_path = folder / self.actor_file, folder / rollout_format.FILE
         self._export(onnx_path, step)
         seeds = self.held_out_seeds(self.cfg.eval_episodes)
         agg, hero = self._measure(onnx_path, rollout_path, seeds)
@@ -187,7 +188,7 @@ class TrainingRun:
         self.state.snapshots.append(
             {
                 "step": step,
-                "onnx": f"{snapshot}/{actor_onnx.FILE}",
+                "onnx": f"{snapshot}/{self.actor_file}",
                 "rollout": f"{snapshot}/{rollout_format.FILE}",
                 "sha256": {
                     "onnx": sha256_of(onnx_path),
@@ -223,14 +224,14 @@ class TrainingRun:
         cfg, state, stage, log = self.cfg, self.state, self.folder.stage, self.log
         t_finish, ticks = time.perf_counter(), cpu_ticks()
         seeds = self.held_out_seeds(cfg.final_eval_episodes)
-        onnx_path = stage / actor_onnx.FILE
+        onnx_path = stage / self.actor_file
         self._export(onnx_path, cfg.total_steps)
         final, hero = self._measure(onnx_path, stage / rollout_format.FILE, seeds)
         self._record_evaluation(cfg.total_steps, final, hero)
         o = self.outcome
         log(
             eval_line(cfg.total_steps, cfg.total_steps, final, o)
-            + f"  (final: {actor_onnx.FILE})"
+            + f"  (final: {self.actor_file})"
         )
         rank = rank_of(hero[o.measure], [s[o.measure] for s in final["per_start"]])
         hero_seed = seeds[self.hero_index]
@@ -269,7 +270,7 @@ class TrainingRun:
         atomic_write_text(stage / run_record.LOG_FILE, "\n".join(log.lines) + "\n")
         record = self._record(final, hero, rank, seeds, baselines, wall, steal)
         atomic_write_text(stage / run_record.FILE, json.dumps(record, indent=2) + "\n")
-        swap_in(self.folder)
+        swap_in(self.folder, run_record.hashed_artifacts(self.actor_file))
         return record
 
     def held_out_seeds(self, episodes: int) -> list[int]:
@@ -413,7 +414,8 @@ class TrainingRun:
             },
             "wall_clock_s": round(wall, 2),
             "total_steps": cfg.total_steps,
-            "gait_emergence_step": state.emergence,
+            "actor": self.actor_file,
+            "emergence_step": state.emergence,
             "evaluation": {
                 "eval_seed": cfg.eval_seed,
                 "curve_episodes": cfg.eval_episodes,
@@ -424,14 +426,15 @@ class TrainingRun:
             "final": final,
             "hero": {
                 "seed": seeds[self.hero_index],
-                "rank_by_distance": rank,
+                "rank": rank,
                 "of": len(seeds),
                 "summary": hero,
             },
             "baselines": baselines,
             "snapshots": state.snapshots,
             "artifact_sha256": {
-                name: sha256_of(stage / name) for name in run_record.HASHED_ARTIFACTS
+                name: sha256_of(stage / name)
+                for name in run_record.hashed_artifacts(self.actor_file)
             },
             "sha256": code_hashes(self.program, self.measures.env_dir, self.root),
         }

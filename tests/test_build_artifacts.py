@@ -206,4 +206,4 @@ def test_a_v1_run_record_is_refused(course):
         lambda r: r.__setitem__("format", "zero2robot-run/1"),
     )
     message = _only(_errors(course), f"{ARTIFACTS}/run.json", "artifact-malformed")
-    assert "not a zero2robot-run/2 record" in message
+    assert "not a zero2robot-run/3 record" in message

@@ -217,7 +217,7 @@ def test_values_are_formatted_by_the_one_table_and_code_is_left_alone(dom):
         "seeds[1].seed": r"\d+",
         "seeds[1].final.forward_distance.mean": r"[+-]\d+\.\d{3} m",
         "reference_run.baselines.stand.episode_return.mean": r"-?[\d,]+\.\d",
-        "reference_run.gait_emergence_step": r"\d{1,3}(,\d{3})*",
+        "reference_run.emergence_step": r"\d{1,3}(,\d{3})*",
         "reference_run.total_steps": r"\d{1,3}(,\d{3})*",
     }
     for path, shape in shapes.items():

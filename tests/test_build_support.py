@@ -123,7 +123,7 @@ def fixture_namespace(root: Path = FIXTURE) -> dict:
             k: run[k]
             for k in (
                 "total_steps",
-                "gait_emergence_step",
+                "emergence_step",
                 "final",
                 "hero",
                 "baselines",

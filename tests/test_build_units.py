@@ -32,7 +32,7 @@ CLAIM_NS = {
             "trot": {"forward_distance": 1.2},
             "stand": {"forward_distance": -0.0002},
         },
-        "gait_emergence_step": 15000,
+        "emergence_step": 15000,
     },
     "seeds": [
         {"forward_distance": 0.9},
@@ -44,7 +44,7 @@ CLAIM_NS = {
 NS = {
     "reference_run": {
         "hero": {
-            "rank_by_distance": 4,
+            "rank": 4,
             "of": 20,
             "summary": {
                 "forward_distance": 1.59634,
@@ -56,7 +56,7 @@ NS = {
         },
         "final": {"forward_distance": {"mean": 1.2, "sd": 0.4321, "iqm_low": -0.5}},
         "baselines": {"stand": {"forward_distance": {"mean": -0.0002}}},
-        "gait_emergence_step": 15000,
+        "emergence_step": 15000,
         "total_steps": 60000,
         "wall_clock_minutes": 4.08,
     },
@@ -87,12 +87,12 @@ grid) where course.py puts its data."""
         ("reference_run.hero.summary.episode_return", "179.1"),
         ("reference_run.hero.summary.length", "255 steps"),
         ("reference_run.hero.summary.terminated", "yes"),
-        ("reference_run.hero.rank_by_distance", "4th"),
+        ("reference_run.hero.rank", "4th"),
         ("reference_run.hero.of", "20"),
         ("reference_run.final.forward_distance.mean", "+1.200 m"),
         ("reference_run.final.forward_distance.sd", "0.432 m"),
         ("reference_run.final.forward_distance.iqm_low", "-0.500 m"),
-        ("reference_run.gait_emergence_step", "15,000"),
+        ("reference_run.emergence_step", "15,000"),
         ("reference_run.total_steps", "60,000"),
         ("reference_run.wall_clock_minutes", "4.1 min"),
         ("seeds[1].seed", "1000"),
@@ -121,7 +121,7 @@ def test_a_rank_reads_as_a_place(rank, text):
 def test_a_kind_decides_the_look_not_the_key_name():
     """The same number under two keys that both say "distance": a rank and a
     displacement, told apart by what their formats declare."""
-    assert kind_at(KINDS, ["run", "hero", "rank_by_distance"]) == kinds.RANK
+    assert kind_at(KINDS, ["run", "hero", "rank"]) == kinds.RANK
     assert kind_at(KINDS, ["run", "hero", "summary", "forward_distance"]) == (
         kinds.METRES
     )
@@ -181,7 +181,7 @@ def test_every_declared_kind_has_a_format():
         ("all(s.forward_distance > 0.5 for s in seeds)", True),
         ("any(s.forward_distance > 1.5 for s in seeds)", False),
         ("min(s.forward_distance for s in seeds) > 0.6 and len(seeds) == 3", True),
-        ("0 < reference_run.gait_emergence_step <= 20000", True),
+        ("0 < reference_run.emergence_step <= 20000", True),
         ("not reference_run.final.terminated", False),
         ("abs(reference_run.baselines.stand.forward_distance) < 0.01", True),
         (

@@ -71,21 +71,21 @@ H = "ab" * 32
         (
             "format",
             "zero2robot-run/1",
-            "not a zero2robot-run/2 record (format is 'zero2robot-run/1')",
+            "not a zero2robot-run/3 record (format is 'zero2robot-run/1')",
         ),
         ("command", 3, "command must be the training command line, a string"),
         ("total_steps", 0, "total_steps must be a positive integer, got 0"),
         ("total_steps", True, "total_steps must be a positive integer, got True"),
         ("wall_clock_s", "1", "wall_clock_s must be a number, got '1'"),
         (
-            "gait_emergence_step",
+            "emergence_step",
             2.5,
-            "gait_emergence_step must be an integer or null, got 2.5",
+            "emergence_step must be an integer or null, got 2.5",
         ),
         (
-            "gait_emergence_step",
+            "emergence_step",
             DELETE,
-            "gait_emergence_step must be an integer or null, got 'absent'",
+            "emergence_step must be an integer or null, got 'absent'",
         ),
         (
             "evaluation.hero_seed",
@@ -109,9 +109,9 @@ H = "ab" * 32
             "evaluation.curve_episodes and final_episodes must be positive",
         ),
         ("baselines", [], "baselines must map stand, random, trot to Aggregates"),
-        ("hero.of", None, "hero must be {seed, rank_by_distance, of, summary}"),
-        ("hero.rank_by_distance", 0, "hero.rank_by_distance must be 1..4"),
-        ("hero.rank_by_distance", 5, "hero.rank_by_distance must be 1..4"),
+        ("hero.of", None, "hero must be {seed, rank, of, summary}"),
+        ("hero.rank", 0, "hero.rank must be 1..4"),
+        ("hero.rank", 5, "hero.rank must be 1..4"),
         (
             "hero.summary.length",
             0,
@@ -206,7 +206,7 @@ def test_snapshots_come_in_order_before_the_end_of_training(run):
 
 def test_a_record_that_is_not_an_object_names_its_type():
     assert run_record.validate([]) == [
-        "not a zero2robot-run/2 record (format is 'list')"
+        "not a zero2robot-run/3 record (format is 'list')"
     ]
 
 
@@ -485,8 +485,8 @@ def test_the_run_records_aggregates_are_checked_against_its_starts(run):
 
 
 def test_the_run_records_edges_are_allowed(run):
-    assert run_record.validate(changed(run, "hero.rank_by_distance", 1)) == []
-    assert run_record.validate(changed(run, "hero.rank_by_distance", 4)) == []
+    assert run_record.validate(changed(run, "hero.rank", 1)) == []
+    assert run_record.validate(changed(run, "hero.rank", 4)) == []
     assert run_record.validate(changed(run, "evaluation.curve_episodes", 1)) == []
     one = changed(run, "total_steps", 1)
     one["snapshots"] = []

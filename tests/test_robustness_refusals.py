@@ -61,7 +61,7 @@ def test_every_folder_is_checked_before_any_is_measured(tmp_path, capsys):
     bad = a_run_folder(tmp_path / "bad")
     (bad / "run.json").write_text("[]")
     assert _refusal(capsys, "--artifacts", str(good), str(bad), *ONE_CELL) == (
-        f"{bad}/run.json: not a run record: not a zero2robot-run/2 record "
+        f"{bad}/run.json: not a run record: not a zero2robot-run/3 record "
         "(format is 'list')"
     )
     assert not (good / "robustness.json").exists()

@@ -223,7 +223,7 @@ def test_smoke_run_writes_the_whole_v2_set_and_nothing_else(runs):
 def test_run_json_hashes_match_every_member_of_the_set(runs):
     out = runs["a"]
     record = json.loads((out / "run.json").read_text())
-    assert record["format"] == "zero2robot-run/2"
+    assert record["format"] == "zero2robot-run/3"
     assert record["artifact_sha256"] == {n: sha256(out / n) for n in ARTIFACTS}
     assert [s["step"] for s in record["snapshots"]] == [200, 400]
     for s in record["snapshots"]:
@@ -304,11 +304,11 @@ def test_run_json_records_the_run_and_its_evaluation_protocol(runs):
         "seed": 1000,
         "of": 3,
         "summary": final["per_start"][0],
-        "rank_by_distance": rank_of(distances[0], distances),
+        "rank": rank_of(distances[0], distances),
     }
     _, curve = read_csv(runs["a"] / "training_curve.csv")
     walking = [int(r["step"]) for r in curve if float(r["forward_distance_mean"]) > 0.5]
-    assert record["gait_emergence_step"] == (walking[0] if walking else None)
+    assert record["emergence_step"] == (walking[0] if walking else None)
 
 
 def test_curve_and_evals_rows_are_the_evaluations(runs):
@@ -595,7 +595,7 @@ def committed_record() -> dict:
 
 def test_committed_run_is_one_v2_set_whose_hashes_match():
     record = committed_record()
-    assert record["format"] == "zero2robot-run/2"
+    assert record["format"] == "zero2robot-run/3"
     assert record["artifact_sha256"] == {n: sha256(POLICIES / n) for n in ARTIFACTS}
     assert record["snapshots"], "the reference run keeps a snapshot per curve point"
     for s in record["snapshots"]:

@@ -119,7 +119,7 @@ sys.path.insert(
 )  # run as a plain script from a checkout, no install needed
 
 from common.atomic import atomic_write_bytes  # noqa: E402
-from common.formats.run_record import HASHED_ARTIFACTS  # noqa: E402
+from common.formats.run_record import actor_file, hashed_artifacts  # noqa: E402
 from common.run_folder import CHECKPOINT, MARKER, STAGE  # noqa: E402
 
 
@@ -443,7 +443,8 @@ def finished_record(run: Run) -> tuple[dict | None, str | None]:
         return None, None
     try:
         record = json.loads(record_path.read_text(encoding="utf-8"))
-        named = {f: record["artifact_sha256"][f] for f in HASHED_ARTIFACTS}
+        hashed = hashed_artifacts(actor_file(record) or "")
+        named = {f: record["artifact_sha256"][f] for f in hashed}
         for snap in record["snapshots"]:
             named.update({snap[k]: snap["sha256"][k] for k in ("onnx", "rollout")})
     except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:

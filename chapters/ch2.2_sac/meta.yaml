@@ -9,7 +9,7 @@ claims:
   expr: run.hero.seed == run.evaluation.hero_seed and any(s == run.hero.summary for s in run.final.per_start)
 - id: the-hero-start-is-among-the-slowest-to-get-up
   text: almost every other start gets up sooner
-  expr: run.hero.rank_by_distance >= run.hero.of - 1
+  expr: run.hero.rank >= run.hero.of - 1
 - id: nothing-terminates
   text: the pendulum cannot fall, so every episode runs to its time limit
   expr: >-
@@ -31,7 +31,7 @@ claims:
     and abs(seeds_pooled.upright_time.mean - run.baselines.swing_up.upright_time.mean) < 0.5
 - id: balances-within-budget
   text: every seed's mean held-out time upright passes five seconds well within its budget
-  expr: all(s.gait_emergence_step <= reference_run.total_steps / 2 for s in seeds)
+  expr: all(s.emergence_step <= reference_run.total_steps / 2 for s in seeds)
 - id: every-seed-balances
   text: every seed's final policy balances, on average over its held-out starts
   expr: len(seeds) == 3 and all(s.final.upright_time.mean > 5 for s in seeds)

@@ -29,7 +29,6 @@ signal.signal(signal.SIGINT, quiet_ctrl_c("sac.py"))  # Ctrl-C while importing t
 
 import copy
 import functools
-import json
 import math
 from dataclasses import dataclass
 
@@ -39,25 +38,25 @@ import torch.nn as nn
 import torch.nn.functional as F
 from torch.distributions import Normal
 
-from common import flags
-from common.atomic import atomic_write_text
+from common.envs import pendulum
 from common.envs.pendulum import (
     ACT_DIM,
     OBS_DIM,
     PendulumEnv,
-    env_spec,
     evaluate_many,
     lowest_start,
 )
-from common.envs.pendulum.baselines import baseline_summaries
-from common.envs.pendulum.rollout import record_rollout
-from common.flags import AT_LEAST_0, AT_LEAST_1, POSITIVE, SEED, UNIT, flag
-from common.memory import check_fits
-from common.onnx_export import DeterministicMLP, export_actor
-from common.onnx_policy import one_by_one
+from common.flags import default
 from common.provenance import code_hashes
+from common.sac_config import SACConfig, parse_sac_config
 from common.training_run import Measures, TrainingRun
-from common.training_script import pick_device, run_script, set_threads
+from common.training_script import (
+    pick_device,
+    robot_measures,
+    run_header,
+    run_script,
+    set_threads,
+)
 
 ENV_DIR = REPO / "common" / "envs" / "pendulum"
 TRAINING_SEEDS = (2**31, 2**32)
@@ -65,111 +64,21 @@ TRAINING_SEEDS = (2**31, 2**32)
 
 
 @dataclass
-class Config:
-    seed: int = flag(
-        0, "seeds torch, the replay sampling and every training reset", SEED
-    )
-    device: str = flag("auto", "cpu, cuda, mps, or auto (the best one present)")
-    total_steps: int = flag(
-        12_000,
-        "env steps of training (one gradient step each after learning_starts)",
-        AT_LEAST_1,
-    )
-    hidden_dim: int = flag(
-        128,
-        "width of the two hidden layers of the actor and of each critic",
-        AT_LEAST_1,
-    )
-    batch_size: int = flag(256, "transitions per gradient step", AT_LEAST_1)
-    buffer_size: int = flag(
-        1_000_000,
-        "replay capacity in transitions (oldest overwritten first)",
-        AT_LEAST_1,
-    )
-    lr: float = flag(
-        3e-4, "Adam learning rate of actor, critics and temperature", POSITIVE
-    )
-    gamma: float = flag(0.99, "discount per control step (0.05 s)", UNIT)
-    tau: float = flag(0.005, "Polyak rate of the target critics", UNIT)
-    alpha: float = flag(
-        0.2,
-        "entropy temperature: fixed with --no-autotune, else its starting value",
-        POSITIVE,
-    )
-    autotune: bool = flag(
-        True, "tune the temperature so the policy's entropy tracks -act_dim"
-    )
-    learning_starts: int = flag(
-        1_000,
-        "uniform-random warm-up steps before the first "
-        "gradient step (fewer than total_steps)",
-        AT_LEAST_0,
-    )
-    eval_every: int = flag(
-        1_000,
-        "env steps between held-out evaluations (each one is also a snapshot)",
-        AT_LEAST_1,
-    )
-    eval_episodes: int = flag(
-        10, "held-out starts per evaluation during training", AT_LEAST_1
-    )
-    final_eval_episodes: int = flag(
-        20,
-        "held-out starts of the final evaluation (at least "
-        "eval_episodes; the curve's starts are its first)",
-        AT_LEAST_1,
-    )
-    eval_seed: int = flag(
-        1_000,
-        "reset seed of the first held-out start; start i uses "
-        "eval_seed + i (training never uses these)",
-        (lambda v: 0 <= v < 2**30, "in [0, 2**30)"),
-    )
-    threads: int = flag(
+class Config(SACConfig):
+    """The SAC and run flags every chapter shares (common/sac_config.py), at this
+    chapter's defaults: the pendulum needs no flags of its own."""
+
+    gamma: float = default(0.99, "discount per control step (0.05 s)")
+    threads: int = default(
         1,
         "torch CPU threads, capped at the cores present (0: one per core); "
         "128-wide networks gain nothing from a second thread",
-        AT_LEAST_0,
     )
-    out: str = flag(
-        "policies/ch2.2_sac",
-        "folder for the artifacts (relative paths are relative to the repository)",
-    )
-    resume: bool = flag(False, "continue from --out's checkpoint.pt")
-    fresh: bool = flag(
-        False, "discard an unfinished run's checkpoint in --out and start over"
-    )
-
-
-def check_config(cfg: Config) -> None:
-    """Each flag's range, the flags that must agree, and whether the run fits in
-    memory: all before any work."""
-    flags.check_ranges(cfg)
-    if cfg.learning_starts >= cfg.total_steps:
-        raise flags.FlagError(
-            f"--learning_starts ({cfg.learning_starts}) must be less than "
-            f"--total_steps ({cfg.total_steps}), or no gradient step is taken"
-        )
-    if cfg.final_eval_episodes < cfg.eval_episodes:
-        raise flags.FlagError(
-            f"--final_eval_episodes ({cfg.final_eval_episodes}) must be at "
-            f"least --eval_episodes ({cfg.eval_episodes})"
-        )
-    if cfg.resume and cfg.fresh:
-        raise flags.FlagError("--resume and --fresh contradict each other: choose one")
-    check_fits(
-        obs_dim=OBS_DIM,
-        act_dim=ACT_DIM,
-        hidden=cfg.hidden_dim,
-        batch=cfg.batch_size,
-        replay_rows=min(cfg.buffer_size, cfg.total_steps),
-        eval_envs=cfg.final_eval_episodes,
-    )
+    out: str = default("policies/ch2.2_sac")
 
 
 def parse_config(argv: list[str] | None = None) -> Config:
-    description = __doc__.splitlines()[0]
-    return flags.parse_flags(Config, argv, "sac.py", description, check_config)
+    return parse_sac_config(Config, argv, __doc__, "sac.py", OBS_DIM, ACT_DIM)
 
 
 # ANCHOR: model
@@ -355,7 +264,8 @@ def train(cfg: Config) -> dict:
     held-out starts. `run` keeps the folder, the log, Ctrl-C and the checkpoints."""
     device = pick_device(cfg.device)
     set_threads(cfg.threads)
-    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header(cfg)) as run:
+    header = run_header("sac.py", cfg, device, ("autotune", "alpha"))
+    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header) as run:
         torch.manual_seed(cfg.seed)
         rng = np.random.default_rng(cfg.seed)
         env = PendulumEnv()
@@ -397,53 +307,10 @@ def train(cfg: Config) -> dict:
 
 
 def measures(cfg: Config) -> Measures:
-    """How this chapter exports and measures an actor, for the run's evaluations."""
-    envs = [PendulumEnv() for _ in range(cfg.final_eval_episodes)]
-
-    def record(policy, seed: int, path: Path) -> dict:
-        rollout = record_rollout(one_by_one(policy), seed, env=envs[0])
-        atomic_write_text(path, json.dumps(rollout, separators=(",", ":")))
-        return rollout
-
-    return Measures(
-        export=lambda actor, path, step, obs: export_onnx(actor, path, cfg, step, obs),
-        evaluate=lambda policy, seeds: evaluate_held_out(policy, seeds, envs),
-        record=record,
-        baselines=baseline_summaries,
-        env_dir=ENV_DIR,
-        hero_start=lowest_start,
-    )
-
-
-def header(cfg: Config) -> str:
-    return (
-        f"sac.py  seed {cfg.seed}  device {pick_device(cfg.device)}  threads "
-        f"{torch.get_num_threads()}  total_steps {cfg.total_steps}  autotune "
-        f"{cfg.autotune}  alpha {cfg.alpha}  eval {cfg.eval_episodes} starts (final "
-        f"{cfg.final_eval_episodes}) from seed {cfg.eval_seed}"
-    )
-
-
-def export_onnx(
-    actor: Actor, path: Path, cfg: Config, step: int, check_obs: np.ndarray
-) -> None:
-    """The deterministic actor as an ONNX file; it sees every observation entry."""
-    layers = [m for m in actor.net if isinstance(m, nn.Linear)]
-    device = next(actor.parameters()).device
-    metadata = {
-        "env_spec": json.dumps(env_spec()),
-        "blind_velocity": json.dumps(False),
-        "producer": "zero2robot sac.py",
-        "seed": str(cfg.seed),
-        "total_steps": str(cfg.total_steps),
-        "step": str(step),
-    }
-    export_actor(
-        DeterministicMLP(layers, ACT_DIM, np.ones(OBS_DIM)),
-        path,
-        metadata,
-        check_obs,
-        act=lambda x: actor.act(x.to(device)),
+    """How this chapter exports and measures an actor; its hero is the held-out start
+    nearest hanging down, which shows the whole swing-up."""
+    return robot_measures(
+        pendulum, cfg, "sac.py", evaluate_held_out, hero_start=lowest_start
     )
 
 

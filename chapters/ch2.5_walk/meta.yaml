@@ -13,10 +13,10 @@ claims:
   expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
 - id: hero-is-the-best-start
   text: by distance the hero episode is the best of the held-out starts
-  expr: run.hero.rank_by_distance == 1
+  expr: run.hero.rank == 1
 - id: walks-by-20k
   text: the reference run's mean held-out distance clears half a metre by 20,000 env steps
-  expr: reference_run.gait_emergence_step <= 20000
+  expr: reference_run.emergence_step <= 20000
 - id: outwalks-trot
   text: on average over the held-out starts, the learned gait travels further than the trot
   expr: run.final.forward_distance.mean > run.baselines.trot.forward_distance.mean
@@ -44,7 +44,7 @@ claims:
   expr: training_curve.evals_with_falls > 0
 - id: ex1-budget-after-emergence
   text: the exercise budget is past the step where the reference run first walks
-  expr: reference_run.gait_emergence_step <= exercise_runs.ex1.budget_steps
+  expr: reference_run.emergence_step <= exercise_runs.ex1.budget_steps
 - id: learned-earns-more-on-average
   text: on average over the held-out starts the learned gait earns more return than the trot
   expr: run.final.episode_return.mean > run.baselines.trot.episode_return.mean

@@ -41,7 +41,6 @@ from common.atomic import atomic_write_text  # noqa: E402
 from common.envs.quadruped import QuadrupedEnv, env_spec  # noqa: E402
 from common.envs.quadruped.baselines import make_trot  # noqa: E402
 from common.envs.quadruped.evaluate import evaluate_many  # noqa: E402
-from common.formats.actor_onnx import FILE as ACTOR  # noqa: E402
 from common.formats.robustness import FILE, FORMAT  # noqa: E402
 from common.formats.run_record import validate as validate_record  # noqa: E402
 from common.onnx_policy import onnx_policy  # noqa: E402
@@ -100,7 +99,7 @@ def seed_folders(reference: Path) -> list[Path]:
     """The reference run's folder and each seeds/seed<N>/ run beside it that has an
     actor (the sweep in sweeps/ch2.5_seeds.yaml writes them there)."""
     seeds = sorted(
-        (f for f in (reference / "seeds").glob("seed*") if (f / ACTOR).is_file()),
+        (f for f in (reference / "seeds").glob("seed*") if (f / "run.json").is_file()),
         key=lambda f: (len(f.name), f.name),
     )
     return [reference, *seeds]
@@ -151,12 +150,11 @@ def main(argv: list[str] | None = None) -> int:
         else seed_folders(ARTIFACTS)
     )
     for folder in folders:
-        for path in (folder / ACTOR, folder / "run.json"):
-            if not path.is_file():
-                p.error(
-                    f"{path} is missing: train first "
-                    "(python chapters/ch2.5_walk/walk.py)"
-                )
+        if not (folder / "run.json").is_file():
+            p.error(
+                f"{folder / 'run.json'} is missing: train first "
+                "(python chapters/ch2.5_walk/walk.py)"
+            )
     try:
         records = [run_record(folder) for folder in folders]  # all, before measuring
     except NotTheRun as e:
@@ -172,8 +170,8 @@ class NotTheRun(Exception):
 
 
 def run_record(folder: Path) -> dict:
-    """The folder's run.json, checked against its format, with walk_actor.onnx the
-    file the record names by sha256 (which also turns away an actor of another size
+    """The folder's run.json, checked against its format, with the actor it names
+    (`actor`) the file it records by sha256 (which also turns away an actor of another size
     or a truncated one before onnxruntime reads it)."""
     path = folder / "run.json"
     try:
@@ -183,11 +181,14 @@ def run_record(folder: Path) -> dict:
     problems = validate_record(record)
     if problems:
         raise NotTheRun(f"{path}: not a run record: {problems[0]}")
-    actor = hashlib.sha256((folder / ACTOR).read_bytes()).hexdigest()
-    recorded = record["artifact_sha256"][ACTOR]
+    actor_path = folder / record["actor"]
+    if not actor_path.is_file():
+        raise NotTheRun(f"{actor_path} is missing: train first, or restore it")
+    actor = hashlib.sha256(actor_path.read_bytes()).hexdigest()
+    recorded = record["artifact_sha256"][record["actor"]]
     if actor != recorded:
         raise NotTheRun(
-            f"{folder / ACTOR} is not the actor {path} records (sha256 {actor[:12]}, "
+            f"{actor_path} is not the actor {path} records (sha256 {actor[:12]}, "
             f"recorded {recorded[:12]}): restore that run's actor or retrain"
         )
     return record
@@ -197,7 +198,7 @@ def measure_folder(
     folder: Path, record: dict, a: argparse.Namespace, argv_used: list[str]
 ) -> None:
     """One run's actor and the trot over the grid, into <folder>/robustness.json."""
-    onnx_path = folder / ACTOR
+    onnx_path = folder / record["actor"]
     eval_seed = (
         record["evaluation"]["eval_seed"] if a.eval_seed is None else a.eval_seed
     )

@@ -30,9 +30,7 @@ signal.signal(signal.SIGINT, quiet_ctrl_c("walk.py"))  # Ctrl-C while importing 
 
 import copy
 import functools
-import json
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,18 +39,21 @@ import torch.nn as nn
 import torch.nn.functional as F
 from torch.distributions import Normal
 
-from common import flags
-from common.envs.quadruped import ACT_DIM, OBS_DIM, QuadrupedEnv, env_spec
-from common.envs.quadruped.baselines import baseline_summaries
+from common.envs import quadruped
+from common.envs.quadruped import ACT_DIM, OBS_DIM, QuadrupedEnv
 from common.envs.quadruped.env import OBS
 from common.envs.quadruped.evaluate import evaluate_many
-from common.envs.quadruped.rollout import record_rollout, save_rollout
-from common.flags import AT_LEAST_0, AT_LEAST_1, FRACTION, POSITIVE, SEED, UNIT, flag
-from common.memory import check_fits
-from common.onnx_export import DeterministicMLP, export_actor
-from common.onnx_policy import one_by_one
+from common.flags import FRACTION, default, flag
 from common.provenance import code_hashes
-from common.training_run import Interrupted, Measures, RunError, TrainingRun
+from common.sac_config import SACConfig, parse_sac_config
+from common.training_run import Measures, TrainingRun
+from common.training_script import (
+    pick_device,
+    robot_measures,
+    run_header,
+    run_script,
+    set_threads,
+)
 
 ENV_DIR = REPO / "common" / "envs" / "quadruped"
 TRAINING_SEEDS = (2**31, 2**32)
@@ -60,66 +61,25 @@ TRAINING_SEEDS = (2**31, 2**32)
 
 
 @dataclass
-class Config:
-    seed: int = flag(
-        0, "seeds torch, the replay sampling, every training reset and the DR", SEED
+class Config(SACConfig):
+    """The SAC and run flags every chapter shares (common/sac_config.py), at this
+    chapter's defaults, then the quadruped's own."""
+
+    seed: int = default(
+        0, "seeds torch, the replay sampling, every training reset and the DR"
     )
-    device: str = flag("auto", "cpu, cuda, mps, or auto (the best one present)")
-    total_steps: int = flag(
-        60_000,
-        "env steps of training (one gradient step each after learning_starts)",
-        AT_LEAST_1,
+    total_steps: int = default(60_000)
+    hidden_dim: int = default(256)
+    gamma: float = default(0.99, "discount per control step (0.02 s)")
+    learning_starts: int = default(5_000)
+    eval_every: int = default(5_000)
+    threads: int = default(
+        2,
+        "torch CPU threads, capped at the cores present (0: one per "
+        "core). 2 measured fastest on a quiet 2-core machine; "
+        "these 256-wide matmuls gain little from more",
     )
-    hidden_dim: int = flag(
-        256,
-        "width of the two hidden layers of the actor and of each critic",
-        AT_LEAST_1,
-    )
-    batch_size: int = flag(256, "transitions per gradient step", AT_LEAST_1)
-    buffer_size: int = flag(
-        1_000_000,
-        "replay capacity in transitions (oldest overwritten first)",
-        AT_LEAST_1,
-    )
-    lr: float = flag(
-        3e-4, "Adam learning rate of actor, critics and temperature", POSITIVE
-    )
-    gamma: float = flag(0.99, "discount per control step (0.02 s)", UNIT)
-    tau: float = flag(0.005, "Polyak rate of the target critics", UNIT)
-    alpha: float = flag(
-        0.2,
-        "entropy temperature: fixed with --no-autotune, else its starting value",
-        POSITIVE,
-    )
-    autotune: bool = flag(
-        True, "tune the temperature so the policy's entropy tracks -act_dim"
-    )
-    learning_starts: int = flag(
-        5_000,
-        "uniform-random warm-up steps before the first "
-        "gradient step (fewer than total_steps)",
-        AT_LEAST_0,
-    )
-    eval_every: int = flag(
-        5_000,
-        "env steps between held-out evaluations (each one is also a snapshot)",
-        AT_LEAST_1,
-    )
-    eval_episodes: int = flag(
-        10, "held-out starts per evaluation during training", AT_LEAST_1
-    )
-    final_eval_episodes: int = flag(
-        20,
-        "held-out starts of the final evaluation (at least "
-        "eval_episodes; the curve's starts are its first)",
-        AT_LEAST_1,
-    )
-    eval_seed: int = flag(
-        1_000,
-        "reset seed of the first held-out start; start i uses "
-        "eval_seed + i (training never uses these)",
-        (lambda v: 0 <= v < 2**30, "in [0, 2**30)"),
-    )
+    out: str = default("policies/ch2.5_walk")
     domain_rand: bool = flag(
         True,
         "scale the torso mass per training episode (evaluation keeps the nominal body)",
@@ -131,52 +91,10 @@ class Config:
         False,
         "zero the torso-velocity observation entries for the policy and the critics",
     )
-    threads: int = flag(
-        2,
-        "torch CPU threads, capped at the cores present (0: one per "
-        "core). 2 measured fastest on a quiet 2-core machine; "
-        "these 256-wide matmuls gain little from more",
-        AT_LEAST_0,
-    )
-    out: str = flag(
-        "policies/ch2.5_walk",
-        "folder for the artifacts (relative paths are relative to the repository)",
-    )
-    resume: bool = flag(False, "continue from --out's checkpoint.pt")
-    fresh: bool = flag(
-        False, "discard an unfinished run's checkpoint in --out and start over"
-    )
-
-
-def check_config(cfg: Config) -> None:
-    """Each flag's range, the flags that must agree, and whether the run fits in
-    memory: all before any work."""
-    flags.check_ranges(cfg)
-    if cfg.learning_starts >= cfg.total_steps:
-        raise flags.FlagError(
-            f"--learning_starts ({cfg.learning_starts}) must be less than "
-            f"--total_steps ({cfg.total_steps}), or no gradient step is taken"
-        )
-    if cfg.final_eval_episodes < cfg.eval_episodes:
-        raise flags.FlagError(
-            f"--final_eval_episodes ({cfg.final_eval_episodes}) must be at "
-            f"least --eval_episodes ({cfg.eval_episodes})"
-        )
-    if cfg.resume and cfg.fresh:
-        raise flags.FlagError("--resume and --fresh contradict each other: choose one")
-    check_fits(
-        obs_dim=OBS_DIM,
-        act_dim=ACT_DIM,
-        hidden=cfg.hidden_dim,
-        batch=cfg.batch_size,
-        replay_rows=min(cfg.buffer_size, cfg.total_steps),
-        eval_envs=cfg.final_eval_episodes,
-    )
 
 
 def parse_config(argv: list[str] | None = None) -> Config:
-    description = __doc__.splitlines()[0]
-    return flags.parse_flags(Config, argv, "walk.py", description, check_config)
+    return parse_sac_config(Config, argv, __doc__, "walk.py", OBS_DIM, ACT_DIM)
 
 
 # ANCHOR: model
@@ -391,8 +309,9 @@ def train(cfg: Config) -> dict:
     """Act, step, store, update, and every eval_every steps measure the policy on
     held-out starts. `run` keeps the folder, the log, Ctrl-C and the checkpoints."""
     device = pick_device(cfg.device)
-    set_threads(cfg)
-    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header(cfg)) as run:
+    set_threads(cfg.threads)
+    header = run_header("walk.py", cfg, device, ("domain_rand", "blind_velocity"))
+    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header) as run:
         torch.manual_seed(cfg.seed)
         rng = np.random.default_rng(cfg.seed)
         env = AgentView(QuadrupedEnv(), observation_mask(cfg))
@@ -432,56 +351,10 @@ def train(cfg: Config) -> dict:
 
 
 def measures(cfg: Config) -> Measures:
-    """How this chapter exports and measures an actor, for the run's evaluations."""
-    envs = [QuadrupedEnv() for _ in range(cfg.final_eval_episodes)]
-
-    def record(policy, seed: int, path: Path) -> dict:
-        rollout = record_rollout(one_by_one(policy), seed, env=envs[0])
-        save_rollout(rollout, path)
-        return rollout
-
-    return Measures(
-        export=lambda actor, path, step, obs: export_onnx(actor, path, cfg, step, obs),
-        evaluate=lambda policy, seeds: evaluate_held_out(policy, seeds, envs),
-        record=record,
-        baselines=baseline_summaries,
-        env_dir=ENV_DIR,
-    )
-
-
-def header(cfg: Config) -> str:
-    return (
-        f"walk.py  seed {cfg.seed}  device {pick_device(cfg.device)}  threads "
-        f"{torch.get_num_threads()}  total_steps {cfg.total_steps}  domain_rand "
-        f"{cfg.domain_rand}  blind_velocity {cfg.blind_velocity}  eval "
-        f"{cfg.eval_episodes} starts (final {cfg.final_eval_episodes}) from seed "
-        f"{cfg.eval_seed}"
-    )
-
-
-def export_onnx(
-    actor: Actor, path: Path, cfg: Config, step: int, check_obs: np.ndarray
-) -> None:
-    """The deterministic actor, its observation mask inside, as walk_actor.onnx."""
+    """How this chapter exports and measures an actor: the observation mask rides
+    inside the exported file, which is then fed the raw observation."""
     mask = observation_mask(cfg)
-    layers = [m for m in actor.net if isinstance(m, nn.Linear)]
-    device = next(actor.parameters()).device
-    mask_t = torch.tensor(mask, dtype=torch.float32, device=device)
-    metadata = {
-        "env_spec": json.dumps(env_spec()),
-        "blind_velocity": json.dumps(cfg.blind_velocity),
-        "producer": "zero2robot walk.py",
-        "seed": str(cfg.seed),
-        "total_steps": str(cfg.total_steps),
-        "step": str(step),
-    }
-    export_actor(
-        DeterministicMLP(layers, ACT_DIM, mask),
-        path,
-        metadata,
-        check_obs,
-        act=lambda x: actor.act(x.to(device) * mask_t),
-    )
+    return robot_measures(quadruped, cfg, "walk.py", evaluate_held_out, mask)
 
 
 def file_hashes() -> dict[str, str]:
@@ -489,58 +362,8 @@ def file_hashes() -> dict[str, str]:
     return code_hashes(Path(__file__), ENV_DIR, REPO)
 
 
-def pick_device(name: str) -> torch.device:
-    if name == "auto":
-        cuda, mps = torch.cuda.is_available(), torch.backends.mps.is_available()
-        name = "cuda" if cuda else "mps" if mps else "cpu"
-    if name not in ("cpu", "cuda", "mps"):
-        raise RunError(f"--device must be cpu, cuda, mps or auto, not {name!r}")
-    available = {
-        "cpu": True,
-        "cuda": torch.cuda.is_available(),
-        "mps": torch.backends.mps.is_available(),
-    }
-    if not available[name]:
-        raise RunError(
-            f"--device {name} is not available on this machine (try --device auto)"
-        )
-    return torch.device(name)
-
-
-def set_threads(cfg: Config) -> int:
-    """Threads for torch's intra-op pool, never more than the cores this process may
-    use."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
-    cores = cores or os.cpu_count() or 1
-    torch.set_num_threads(min(cfg.threads, cores) if cfg.threads else cores)
-    return torch.get_num_threads()
-
-
 def main(argv: list[str] | None = None) -> int:
-    cfg = parse_config(argv)
-    try:
-        train(cfg)
-    except RunError as e:
-        raise SystemExit(f"walk.py: error: {e}") from None
-    except Interrupted as e:
-        print(f"\nwalk.py: {e}", file=sys.stderr)
-        return 130
-    except FloatingPointError as e:
-        print(f"\nwalk.py: error: {e}", file=sys.stderr)
-        return 1
-    except OSError as e:  # a full disk, a folder made read-only mid-run
-        where = f" {e.filename}" if e.filename else ""
-        print(f"\nwalk.py: error: cannot write{where}: {e.strerror}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:  # Ctrl-C while the final artifacts are being made
-        print(
-            "\nwalk.py: interrupted while finishing: --out keeps its previous "
-            "artifacts and the training is checkpointed; continue with the same flags "
-            "plus --resume",
-            file=sys.stderr,
-        )
-        return 130
-    return 0
+    return run_script("walk.py", train, parse_config(argv))
 
 
 if __name__ == "__main__":

@@ -1,4 +1,8 @@
-"""The exported actor, `walk_actor.onnx`: the contract every consumer of it relies on.
+"""The exported actor, `<program>_actor.onnx`: the contract every consumer of it relies on.
+
+The file is named after the chapter's program that exported it (chapter 2.5's walk.py
+writes `walk_actor.onnx`, chapter 2.2's sac.py `sac_actor.onnx`), and the run record
+names it (`actor`), so a reader finds it without knowing the chapter.
 
 One input `obs`, float32 [batch, obs_dim]; one output `action`, float32
 [batch, act_dim]; metadata_props `env_spec` (JSON, the spec it was trained under),
@@ -13,12 +17,21 @@ reaches a page.
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 
 from .episode import is_number
 
-FILE = "walk_actor.onnx"
+SUFFIX = "_actor.onnx"
+NAME_RULE = re.compile(r"[a-z][a-z0-9_]*_actor\.onnx")
+"""What a run record's `actor` may be: a plain file name, no folder, no link out."""
+
+
+def file_for(program: str) -> str:
+    """The actor's file name for a chapter's program (a path or a file name)."""
+    return Path(program).stem + SUFFIX
 INPUT = "obs"
 OUTPUT = "action"
 ELEMENT_TYPE = "float32"

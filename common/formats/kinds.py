@@ -3,8 +3,8 @@
 Each format module declares `KINDS`: its fields, each mapped to one of the kinds below
 (a dict for a nested object, a one-item list for a list of like items, `ANY_KEY` for an
 object keyed by name). The site builder formats a number by its declared kind
-(build_site/values.py), never by its key's name: `hero.rank_by_distance` is a rank
-because the run record says so, though its name contains "distance". A number whose kind
+(build_site/values.py), never by its key's name: `hero.rank` is a rank
+because the run record says so. A number whose kind
 is not declared is the builder's error. The kinds are the course's, not one robot's: a
 new chapter's formats name the same ones.
 """

@@ -22,7 +22,7 @@ from .episode import (
     summary_problems,
 )
 
-FORMAT = "zero2robot-run/2"
+FORMAT = "zero2robot-run/3"
 FILE = "run.json"
 CURVE_FILE = "training_curve.csv"
 EVALS_FILE = "training_evals.csv"
@@ -30,8 +30,19 @@ LOG_FILE = "train.log"
 SNAPSHOTS_DIR = "snapshots"
 SNAPSHOT_PREFIX = "step_"
 """A snapshot's folder is SNAPSHOTS_DIR/SNAPSHOT_PREFIX + its step in six digits."""
-HASHED_ARTIFACTS = (actor_onnx.FILE, rollout.FILE, CURVE_FILE, EVALS_FILE, LOG_FILE)
-"""The files `artifact_sha256` must name (snapshots carry their own hashes)."""
+
+
+def hashed_artifacts(actor: str) -> tuple[str, ...]:
+    """The files `artifact_sha256` must name, for a run whose actor file is `actor`
+    (snapshots carry their own hashes)."""
+    return (actor, rollout.FILE, CURVE_FILE, EVALS_FILE, LOG_FILE)
+
+
+def actor_file(run) -> str | None:
+    """The record's `actor`, if it is a valid actor file name (else None)."""
+    name = run.get("actor") if isinstance(run, dict) else None
+    ok = isinstance(name, str) and actor_onnx.NAME_RULE.fullmatch(name)
+    return name if ok else None
 BASELINES = ("stand", "random", "trot")
 """The quadruped's baselines, the default below until every caller names its env's."""
 
@@ -109,7 +120,7 @@ KINDS = {
     },
     "wall_clock_s": k.SECONDS,
     "total_steps": k.STEPS,
-    "gait_emergence_step": k.STEPS,
+    "emergence_step": k.STEPS,
     "evaluation": {
         "eval_seed": k.ID,
         "curve_episodes": k.COUNT,
@@ -119,7 +130,7 @@ KINDS = {
     "final": AGGREGATE_KINDS,
     "hero": {
         "seed": k.ID,
-        "rank_by_distance": k.RANK,
+        "rank": k.RANK,
         "of": k.COUNT,
         "summary": {
             **SUMMARY_KINDS,
@@ -180,7 +191,7 @@ def _evaluation_problems(e) -> list[str]:
     return []
 
 
-def _snapshot_problems(snaps, total_steps) -> list[str]:
+def _snapshot_problems(snaps, total_steps, actor: str) -> list[str]:
     if not isinstance(snaps, list):
         return ["snapshots must be a list of {step, onnx, rollout, sha256}"]
     out, last = [], 0
@@ -197,7 +208,7 @@ def _snapshot_problems(snaps, total_steps) -> list[str]:
                 f"{where}.step {s['step']} must increase and stay below total_steps"
             )
         last = s["step"]
-        for key, name in (("onnx", actor_onnx.FILE), ("rollout", rollout.FILE)):
+        for key, name in (("onnx", actor), ("rollout", rollout.FILE)):
             if s.get(key) != f"{folder}/{name}":
                 out.append(f"{where}.{key} must be {folder}/{name}, got {s.get(key)!r}")
         hashes = s.get("sha256")
@@ -228,9 +239,9 @@ def validate(
         total = None
     if not is_number(run.get("wall_clock_s")):
         out.append(f"wall_clock_s must be a number, got {run.get('wall_clock_s')!r}")
-    step = run.get("gait_emergence_step", "absent")
+    step = run.get("emergence_step", "absent")
     if not (step is None or is_int(step)):
-        out.append(f"gait_emergence_step must be an integer or null, got {step!r}")
+        out.append(f"emergence_step must be an integer or null, got {step!r}")
     problems = _evaluation_problems(run.get("evaluation"))
     out += problems
     final_n = None if problems else run["evaluation"]["final_episodes"]
@@ -246,24 +257,31 @@ def validate(
     if not (
         isinstance(hero, dict)
         and is_int(hero.get("seed"))
-        and is_int(hero.get("rank_by_distance"))
+        and is_int(hero.get("rank"))
         and is_int(hero.get("of"))
     ):
-        out.append("hero must be {seed, rank_by_distance, of, summary}")
+        out.append("hero must be {seed, rank, of, summary}")
     else:
-        if not 1 <= hero["rank_by_distance"] <= hero["of"]:
-            out.append(f"hero.rank_by_distance must be 1..{hero['of']}")
+        if not 1 <= hero["rank"] <= hero["of"]:
+            out.append(f"hero.rank must be 1..{hero['of']}")
         out += summary_problems("hero.summary", hero.get("summary"), measures)
+    actor = actor_file(run)
+    if actor is None:
+        out.append(
+            f"actor must be the actor's file name, <program>{actor_onnx.SUFFIX}, got "
+            f"{run.get('actor')!r}"
+        )
+        return out
     if total is not None:
-        out += _snapshot_problems(run.get("snapshots"), total)
-    named = run.get("artifact_sha256")
+        out += _snapshot_problems(run.get("snapshots"), total, actor)
+    named, hashed = run.get("artifact_sha256"), hashed_artifacts(actor)
     if not (
         isinstance(named, dict)
-        and set(named) == set(HASHED_ARTIFACTS)
+        and set(named) == set(hashed)
         and all(_is_hex(v) for v in named.values())
     ):
         out.append(
-            f"artifact_sha256 must map exactly {', '.join(HASHED_ARTIFACTS)} "
+            f"artifact_sha256 must map exactly {', '.join(hashed)} "
             f"to 64-digit hex digests"
         )
     hashes = run.get("sha256")

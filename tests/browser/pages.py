@@ -166,7 +166,7 @@ def build_site(
                 curve_svg(
                     curve,
                     run["baselines"],
-                    run["gait_emergence_step"],
+                    run["emergence_step"],
                     run["total_steps"],
                     robot_for_spec(rollout["spec"]),
                 )

@@ -398,7 +398,7 @@ def test_a_curve_point_plays_that_snapshots_swing_up_recorded_and_live(
     then runs that snapshot's own actor along the same swing-up."""
     art = REPO_ROOT / "policies" / "ch2.2_sac"
     run = json.loads((art / "run.json").read_text())
-    step = run["gait_emergence_step"]
+    step = run["emergence_step"]
     snap = next(s for s in run["snapshots"] if s["step"] == step)
     recorded = json.loads((art / snap["rollout"]).read_text())
     page, _ = new_page(reduced_motion="reduce")

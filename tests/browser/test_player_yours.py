@@ -171,7 +171,7 @@ def test_bad_files_get_one_line_and_the_reference_keeps_working(
             "forward_distance_sd,"
         ),
         "another record format": (
-            'run.json: not a zero2robot-run/2 record (format is "zero2robot-run/1")'
+            'run.json: not a zero2robot-run/3 record (format is "zero2robot-run/1")'
         ),
         "empty": "walk_actor.onnx: the file is empty",
         "very large": "walk_actor.onnx: 65.0 MB, more than the 64.0 MB this page reads",

@@ -6,7 +6,7 @@
   title: Does the gait emerge on every seed?
   question: |
     The reference run's mean held-out distance first clears half a metre at step
-    {{ reference_run.gait_emergence_step }}. Cut the budget to
+    {{ reference_run.emergence_step }}. Cut the budget to
     {{ exercise_runs.ex1.budget_steps }} env steps and train seeds 0, 1 and 2. Does every
     seed's final policy walk, on average over its {{ run.evaluation.final_episodes }}
     held-out starts (a mean forward distance beyond half a metre)? Predict, and write down

@@ -13,12 +13,11 @@ from the hinge to the centre of mass); torque along w adds energy at the rate u 
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 
 import numpy as np
 
+from .. import robot_package
 from . import config as C
 from .env import PendulumEnv
 from .evaluate import EpisodeStats, Policy, evaluate
@@ -81,13 +80,9 @@ def run_baselines(seed: int = 0) -> dict[str, EpisodeStats]:
 
 
 def baseline_summaries(seeds: list[int]) -> dict[str, list[dict]]:
-    """Every baseline from each of `seeds` (the held-out starts a learned policy is
-    measured on): name -> one EpisodeStats.summary() per seed."""
-    env = PendulumEnv()
-    return {
-        name: [evaluate(factory(seed), seed, env).summary() for seed in seeds]
-        for name, factory in BASELINES.items()
-    }
+    """Every baseline from each of `seeds` (one env, reset for each): name -> one
+    EpisodeStats.summary() per seed."""
+    return robot_package.baseline_summaries(BASELINES, evaluate, seeds, PendulumEnv())
 
 
 def format_table(results: dict[str, EpisodeStats]) -> str:
@@ -102,16 +97,7 @@ def format_table(results: dict[str, EpisodeStats]) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="Measure the pendulum's baselines.")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    args = p.parse_args(argv)
-    results = run_baselines(args.seed)
-    if args.json:
-        print(json.dumps({k: v.summary() for k, v in results.items()}, indent=2))
-    else:
-        print(format_table(results))
-    return 0
+    return robot_package.baselines_main("pendulum", run_baselines, format_table, argv)
 
 
 if __name__ == "__main__":

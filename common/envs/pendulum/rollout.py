@@ -8,44 +8,15 @@ and its feet's contacts.
 
 from __future__ import annotations
 
-import numpy as np
-
-from ...formats.rollout import FORMAT
+from ..robot_package import record_episode
 from .env import PendulumEnv
 from .evaluate import Policy, evaluate
 from .spec import env_spec
 
 
 def record_rollout(policy: Policy, seed: int, env: PendulumEnv | None = None) -> dict:
-    """Run `evaluate(policy, seed)` and keep every step's state, action and reward."""
+    """Run `evaluate(policy, seed)` and keep every step's state, action and reward,
+    and the hinge angle at every state."""
     env = env or PendulumEnv()
-    qpos, qvel, angle, actions, rewards = [], [], [], [], []
-
-    def keep_state(e: PendulumEnv) -> None:
-        qpos.append(e.data.qpos.tolist())
-        qvel.append(e.data.qvel.tolist())
-        angle.append(e.angle)
-
-    def on_step(e: PendulumEnv, action: np.ndarray, info: dict) -> None:
-        keep_state(e)
-        actions.append(np.clip(action, -1.0, 1.0).tolist())
-        rewards.append(sum(info["reward_terms"].values()))
-
-    def first(obs, t):
-        if t == 0:  # the state after reset, before the first action
-            keep_state(env)
-        return policy(obs, t)
-
-    stats = evaluate(first, seed, env=env, on_step=on_step)
-    return {
-        "format": FORMAT,
-        "seed": seed,
-        "spec": env_spec(),
-        "steps": stats.length,
-        "qpos": qpos,
-        "qvel": qvel,
-        "angle": angle,
-        "action": actions,
-        "reward": rewards,
-        "summary": stats.summary(),
-    }
+    state_traces = {"angle": lambda e: e.angle}
+    return record_episode(evaluate, policy, seed, env, env_spec(), state_traces)

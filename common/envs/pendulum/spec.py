@@ -9,47 +9,28 @@ read this dict (or its JSON); none of them restates a constant.
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
 from functools import cache
 
 import mujoco
 import numpy as np
 
-from ...atomic import atomic_write_text
+from ..robot_package import spec_head, spec_main
 from . import config as C
 from .env import OBS_LAYOUT
-
-SPEC_VERSION = 1
 
 
 def env_spec() -> dict:
     """Everything a second implementation of the env needs, besides the MJCF bytes."""
     return {
-        "spec_version": SPEC_VERSION,
-        "name": "zero2robot-pendulum",
-        "mjcf": C.MJCF_PATH.name,
-        "obs_dim": C.OBS_DIM,
-        "act_dim": C.ACT_DIM,
-        "observation": [
-            {"name": name, "start": start, "stop": stop, "unit": unit, "meaning": text}
-            for name, start, stop, unit, text in OBS_LAYOUT
-        ],
+        **spec_head("zero2robot-pendulum", C, OBS_LAYOUT),
         "joint_names": [C.JOINT],
         "actuator_names": [C.ACTUATOR],
-        "action_low": -1.0,
-        "action_high": 1.0,
         "action": "ctrl[torque] = clip(action, -1, 1); the gear makes 1.0 2 N m",
-        "control_period": C.CONTROL_PERIOD,
-        "substeps": C.SUBSTEPS,
-        "episode_steps": C.EPISODE_STEPS,
         "reset": {
             "max_speed": C.RESET_MAX_SPEED,
             "rng": "g = numpy.random.default_rng(seed); qpos = g.uniform(-pi, pi); "
             "qvel = g.uniform(-max_speed, max_speed)",
         },
-        "terminates": False,
         "upright_within": C.UPRIGHT_WITHIN,
         **torques(),
         "reward": {
@@ -80,15 +61,7 @@ def torques() -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="Print or write the pendulum env spec.")
-    p.add_argument("-o", "--out", help="write to this file instead of standard output")
-    args = p.parse_args(argv)
-    text = json.dumps(env_spec(), indent=2) + "\n"
-    if args.out:
-        atomic_write_text(args.out, text)
-    else:
-        sys.stdout.write(text)
-    return 0
+    return spec_main("pendulum", env_spec, argv)
 
 
 if __name__ == "__main__":

@@ -10,12 +10,11 @@ fore and aft in anti-phase, and each knee folds while its leg swings forward.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 
 import numpy as np
 
+from .. import robot_package
 from . import config as C
 from .evaluate import EpisodeStats, Policy, evaluate
 
@@ -80,12 +79,9 @@ def run_baselines(seed: int = 0) -> dict[str, EpisodeStats]:
 
 
 def baseline_summaries(seeds: list[int]) -> dict[str, list[dict]]:
-    """Every baseline from each of `seeds` (the held-out starts a learned policy is
-    measured on), as EpisodeStats.summary() dicts: name -> one summary per seed."""
-    return {
-        name: [evaluate(factory(seed), seed).summary() for seed in seeds]
-        for name, factory in BASELINES.items()
-    }
+    """Every baseline from each of `seeds` (a fresh env for each episode): name -> one
+    EpisodeStats.summary() per seed."""
+    return robot_package.baseline_summaries(BASELINES, evaluate, seeds, None)
 
 
 def format_table(results: dict[str, EpisodeStats]) -> str:
@@ -103,16 +99,7 @@ def format_table(results: dict[str, EpisodeStats]) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="Measure the quadruped's baseline gaits.")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    args = p.parse_args(argv)
-    results = run_baselines(args.seed)
-    if args.json:
-        print(json.dumps({k: v.summary() for k, v in results.items()}, indent=2))
-    else:
-        print(format_table(results))
-    return 0
+    return robot_package.baselines_main("quadruped", run_baselines, format_table, argv)
 
 
 if __name__ == "__main__":

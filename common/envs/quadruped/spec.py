@@ -9,35 +9,15 @@ all read this dict (or its JSON); none of them restates a constant.
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-
-from ...atomic import atomic_write_text
+from ..robot_package import spec_head, spec_main
 from . import config as C
 from .env import OBS_LAYOUT
-
-SPEC_VERSION = 1
 
 
 def env_spec() -> dict:
     """Everything a second implementation of the env needs, besides the MJCF bytes."""
     return {
-        "spec_version": SPEC_VERSION,
-        "name": "zero2robot-quadruped",
-        "mjcf": C.MJCF_PATH.name,
-        "obs_dim": C.OBS_DIM,
-        "act_dim": C.ACT_DIM,
-        "observation": [
-            {
-                "name": name,
-                "start": start,
-                "stop": stop,
-                "unit": unit,
-                "meaning": meaning,
-            }
-            for name, start, stop, unit, meaning in OBS_LAYOUT
-        ],
+        **spec_head("zero2robot-quadruped", C, OBS_LAYOUT),
         "joint_names": list(C.JOINT_NAMES),
         "actuator_names": list(C.JOINT_NAMES),
         "root_joint": "root",
@@ -46,11 +26,6 @@ def env_spec() -> dict:
         "foot_touch_sensors": [f"{f}_touch" for f in C.FEET],
         "default_pose": list(C.DEFAULT_POSE),
         "action_scale": C.ACTION_SCALE,
-        "action_low": -1.0,
-        "action_high": 1.0,
-        "control_period": C.CONTROL_PERIOD,
-        "substeps": C.SUBSTEPS,
-        "episode_steps": C.EPISODE_STEPS,
         "reset": {
             "height": C.RESET_HEIGHT,
             "joint_jitter": C.RESET_JITTER,
@@ -81,22 +56,8 @@ def env_spec() -> dict:
     }
 
 
-def to_json(spec: dict) -> str:
-    return json.dumps(spec, indent=2, sort_keys=False) + "\n"
-
-
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(
-        description="Print or write the quadruped env spec as JSON."
-    )
-    p.add_argument("-o", "--out", help="write to this file instead of standard output")
-    args = p.parse_args(argv)
-    text = to_json(env_spec())
-    if args.out:
-        atomic_write_text(args.out, text)
-    else:
-        sys.stdout.write(text)
-    return 0
+    return spec_main("quadruped", env_spec, argv)
 
 
 if __name__ == "__main__":
