@@ -27,6 +27,8 @@ module that is missing, lacks a name or raises is one error, at the line to blam
 
 from __future__ import annotations
 
+import ast
+import importlib.util
 import os
 import re
 import traceback
@@ -61,6 +63,9 @@ class ChapterFigure:
     source: bytes
     """The module's text as it was run: its poster's cache key covers it."""
     module: types.ModuleType
+    shared_sources: list[bytes]
+    """The text of every common/ module it imports, directly or through another: a
+    change to the shared code a figure draws with redraws it too."""
 
     @property
     def name(self) -> str:
@@ -230,7 +235,52 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
             f"none of the builder's own names ({', '.join(TAKEN)})",
         )
         return None
-    return ChapterFigure(path, source, module)
+    return ChapterFigure(path, source, module, common_sources(source))
+
+
+def common_sources(source: bytes) -> list[bytes]:
+    """The text of each common/ module `source` imports, and of those they import in
+    turn, in a fixed order (the builder's own code is in every cache key already)."""
+    seen: dict[str, bytes] = {}
+    todo = [(source, None)]
+    while todo:
+        text, package = todo.pop()
+        for name in _imported(text, package):
+            if name.split(".")[0] != "common" or name in seen:
+                continue
+            try:
+                spec = importlib.util.find_spec(name)
+            except ImportError:  # `from module import function`: no module of that name
+                spec = None
+            if spec is None or not (spec.origin or "").endswith(".py"):
+                continue
+            seen[name] = Path(spec.origin).read_bytes()
+            is_package = spec.origin.endswith("__init__.py")
+            todo.append((seen[name], name if is_package else name.rpartition(".")[0]))
+    return [seen[name] for name in sorted(seen)]
+
+
+def _imported(source: bytes, package: str | None) -> set[str]:
+    """The absolute module names `source`, a module of `package`, imports (relative
+    imports resolved; `from m import x` counts m and m.x, either may be a module),
+    and every package above them."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module
+            if node.level:
+                if package is None:
+                    continue
+                up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*up, node.module] if node.module else up)
+            names.add(base)
+            names.update(f"{base}.{alias.name}" for alias in node.names)
+    parents = {
+        ".".join(n.split(".")[:i]) for n in names for i in range(1, n.count(".") + 1)
+    }
+    return names | parents
 
 
 def measure(
@@ -281,7 +331,8 @@ def poster(
         return svg
 
     try:
-        return cache.get(fig.name, [fig.source, measured.raw], draw)
+        inputs = [fig.source, *fig.shared_sources, measured.raw]
+        return cache.get(fig.name, inputs, draw)
     except _Reported:
         return None
 

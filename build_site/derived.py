@@ -17,9 +17,9 @@ the builder computes the namespace from them on every build. What a page can nam
                      figures' data (below) where that run's folder has its file
     seeds_pooled     an Aggregate over every held-out episode of every seed's final
                      policy
-    training_curve   evals, evals_with_falls, evals_after_emergence,
-                     walking_evals_after_emergence (evaluations past the Outcome's
-                     level; the name is the quadruped's, kept for chapter 2.5)
+    training_curve   evals, evals_after_emergence, learned_evals_after_emergence
+                     (evaluations past the Outcome's level), and evals_with_falls
+                     only for a robot whose episodes can end early
     exercise_runs    each exercises/results/<id>.json, as the exercise checks wrote it
     <NAME>           each of the chapter's own figures (meta.yaml `figures`,
                      build_site/chapter_figures.py): the reference run's file, read
@@ -73,7 +73,7 @@ KINDS = {
         "evals": k.COUNT,
         "evals_with_falls": k.COUNT,
         "evals_after_emergence": k.COUNT,
-        "walking_evals_after_emergence": k.COUNT,
+        "learned_evals_after_emergence": k.COUNT,
     },
     "exercise_runs": {k.ANY_KEY: exercise.KINDS},
 }
@@ -126,18 +126,21 @@ def chapter_namespace(
 
 
 def curve_facts(curve: list[dict], emergence: int | None, outcome: Outcome) -> dict:
-    """What the prose says about the curve: how many evaluations, how many had a start
-    that fell, and whether the skill keeps coming back once it has appeared."""
+    """What the prose says about the curve: how many evaluations, whether the skill
+    keeps coming back once it has appeared, and (only for a robot that can fall) how
+    many evaluations had a start that fell."""
     after = [r for r in curve if emergence is not None and r["step"] >= emergence]
     column = f"{outcome.measure}_mean"
-    return {
+    facts = {
         "evals": len(curve),
-        "evals_with_falls": sum(r["stays_up_frac"] < 1.0 for r in curve),
         "evals_after_emergence": len(after),
-        "walking_evals_after_emergence": sum(
+        "learned_evals_after_emergence": sum(
             r[column] > outcome.learned_above for r in after
         ),
     }
+    if outcome.terminates:
+        facts["evals_with_falls"] = sum(r["stays_up_frac"] < 1.0 for r in curve)
+    return facts
 
 
 def seed_entries(meta: dict, meta_path: Path, artifacts, diags: Diagnostics):

@@ -32,9 +32,8 @@ import numpy as np
 from common import envs
 from common.diagnostics import Diagnostics
 from common.envs import Live, Robot, robot_for_spec
-from common.formats import actor_onnx
+from common.formats import actor_onnx, run_record
 from common.formats import rollout as rollout_format
-from common.formats import run_record
 
 from . import hero, vendor, yours
 

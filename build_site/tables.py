@@ -44,28 +44,32 @@ def _unbroken(text: str) -> str:
 def _aggregate_cells(agg: dict, robot: Robot) -> list[str]:
     """A mean with its spread, and an IQM with its interval, each allowed one line break
     (before the spread or the interval), so the table fits the column; how many stay
-    up only for a task whose episodes can end early (`Outcome.terminates`)."""
+    up and the mean length only for a task whose episodes can end early
+    (`Outcome.terminates`): elsewhere every episode is as long as the others."""
     kind = robot.outcome.kind
     d, r = agg[robot.outcome.measure], agg["episode_return"]
     spread = format_kind(kinds.spread(kind), d["sd"])
     iqm, low, high = (format_kind(kind, d[s]) for s in ("iqm", "iqm_low", "iqm_high"))
-    stays_up = [_unbroken(stays_up_text(agg))] if robot.outcome.terminates else []
+    ends = robot.outcome.terminates
+    stays_up = [_unbroken(stays_up_text(agg))] if ends else []
+    length = [_unbroken(format_kind(kinds.LENGTH, agg["length_mean"]))] if ends else []
     return [
         f"{_unbroken(format_kind(kind, d['mean']))} {_unbroken(f'± {spread}')}",
         f"{_unbroken(iqm)} {_unbroken(f'[{low}, {high}]')}",
         *stays_up,
         format_kind(kinds.RETURN, r["mean"]),
-        _unbroken(format_kind(kinds.LENGTH, agg["length_mean"])),
+        *length,
     ]
 
 
 def _aggregate_headers(robot: Robot) -> list[str]:
+    ends = robot.outcome.terminates
     return [
         f"{robot.outcome.noun}, mean ± sd",
         "IQM [95% CI]",
-        *(["stays up"] if robot.outcome.terminates else []),
+        *(["stays up"] if ends else []),
         "mean return",
-        "mean length",
+        *(["mean length"] if ends else []),
     ]
 
 

@@ -75,26 +75,30 @@ def parse_flags(
     description: str,
     check=check_ranges,
 ):
-    """argparse from the dataclass: each field's `help` is its --help line; `check`
+    """argparse from the dataclass: each field's `help` is its --help line, with its
+    default and range; `check`
     raises FlagError for a bad combination. Every flag answers to both spellings
     (--total_steps and --total-steps), each boolean also to its --no- form; a bad value
     is one line naming the flag, exit status 2, before any work."""
     parser = argparse.ArgumentParser(prog=prog, description=description)
     for f in fields(config_class):
         names = sorted({f"--{f.name}", f"--{f.name.replace('_', '-')}"})
-        help_line = described(config_class, f.name)["help"]
+        meta = described(config_class, f.name)
+        help_line = meta["help"]
         if isinstance(f.default, bool):
             action = argparse.BooleanOptionalAction
             parser.add_argument(
                 *names, dest=f.name, action=action, default=f.default, help=help_line
             )
         else:
+            valid = meta.get("valid")
+            within = f"; {valid[1]}" if valid else ""
             parser.add_argument(
                 *names,
                 dest=f.name,
                 type=type(f.default),
                 default=f.default,
-                help=f"{help_line} (default {f.default})",
+                help=f"{help_line} (default {f.default}{within})",
             )
     cfg = config_class(**vars(parser.parse_args(argv)))
     try:

@@ -19,7 +19,9 @@ from common.memory import check_fits
 
 @dataclass
 class SACConfig:
-    seed: int = flag(0, "seeds torch, the replay sampling and every training reset", SEED)
+    seed: int = flag(
+        0, "seeds torch, the replay sampling and every training reset", SEED
+    )
     device: str = flag("auto", "cpu, cuda, mps, or auto (the best one present)")
     total_steps: int = flag(
         12_000,
@@ -77,7 +79,9 @@ class SACConfig:
         (lambda v: 0 <= v < 2**30, "in [0, 2**30)"),
     )
     threads: int = flag(
-        1, "torch CPU threads, capped at the cores present (0: one per core)", AT_LEAST_0
+        1,
+        "torch CPU threads, capped at the cores present (0: one per core)",
+        AT_LEAST_0,
     )
     out: str = flag(
         "policies/run",

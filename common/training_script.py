@@ -4,6 +4,7 @@ an exit status."""
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 from collections.abc import Callable
@@ -85,11 +86,14 @@ def robot_measures(
     hero_start: Callable = first_start,
 ) -> Measures:
     """A chapter's Measures from its robot's package (common/envs/<robot>/: its env,
-    `env_spec`, `record_rollout` and `baseline_summaries`). The actor is exported with
-    `obs_mask` inside it (none hidden by default); `evaluate(policy, seeds, envs)` is
-    the chapter's own, over one env per final held-out start; the hero is recorded in
-    the first of those envs, one observation at a time."""
+    `env_spec`, `rollout.record_rollout` and `baselines.baseline_summaries`). The
+    actor is exported with `obs_mask` inside it (none hidden by default);
+    `evaluate(policy, seeds, envs)` is the chapter's own, over one env per final
+    held-out start; the hero is recorded in the first of those envs, one observation
+    at a time."""
     env_dir = Path(robot.__file__).parent
+    rollouts = importlib.import_module(f"{robot.__name__}.rollout")
+    baselines = importlib.import_module(f"{robot.__name__}.baselines")
     make_env = getattr(robot, robot_for_dir(env_dir).env_class)
     envs = [make_env() for _ in range(cfg.final_eval_episodes)]
     mask = np.ones(envs[0].OBS_DIM) if obs_mask is None else obs_mask
@@ -108,7 +112,7 @@ def robot_measures(
         )
 
     def record(policy, seed: int, path: Path) -> dict:
-        rollout = robot.record_rollout(one_by_one(policy), seed, env=envs[0])
+        rollout = rollouts.record_rollout(one_by_one(policy), seed, env=envs[0])
         save_rollout(rollout, path)
         return rollout
 
@@ -116,7 +120,7 @@ def robot_measures(
         export=export,
         evaluate=lambda policy, seeds: evaluate(policy, seeds, envs),
         record=record,
-        baselines=robot.baseline_summaries,
+        baselines=baselines.baseline_summaries,
         env_dir=env_dir,
         hero_start=hero_start,
     )

@@ -158,3 +158,20 @@ def _replace_in_module(old: str, new: str):
 def test_a_mistake_in_a_chapters_figure_is_one_line(course, change, expected):
     change(course)
     assert errors(course) == [expected(course)]
+
+
+def test_a_figures_cache_key_covers_the_common_code_it_imports():
+    """A figure module that draws with shared code (common/) is redrawn when that code
+    changes: its key holds each common/ module it imports, and those they import
+    (relative imports included), but no module from outside common/."""
+    from build_site.chapter_figures import common_sources
+
+    repo = Path(__file__).resolve().parents[1]
+    formats = repo / "common" / "formats"
+    got = common_sources(b"import json\nfrom common.formats import run_record\n")
+    assert (formats / "run_record.py").read_bytes() in got
+    assert (formats / "episode.py").read_bytes() in got  # run_record's `from .episode`
+    assert (formats / "kinds.py").read_bytes() in got  # `from . import kinds as k`
+    assert (repo / "build_site" / "values.py").read_bytes() not in got
+    assert common_sources(b"import json\n") == []
+    assert got == common_sources(b"from common.formats import run_record\n")  # order

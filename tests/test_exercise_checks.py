@@ -18,8 +18,7 @@ sys.path.insert(0, str(EXERCISES))
 
 import measure  # noqa: E402
 
-from common import exercise_runs  # noqa: E402
-from tools import sweep  # noqa: E402
+from tools import exercise_runs, sweep  # noqa: E402
 
 
 def results_bytes() -> dict[str, bytes]:

@@ -22,6 +22,7 @@ from common.formats import actor_onnx, episode, run_record
 from common.formats import rollout as rollout_format
 
 RUN = Path(__file__).parent / "fixtures" / "course" / "policies" / "ch0_fixture"
+ACTOR = actor_onnx.file_for("walk.py")  # the fixture chapter's program is a walk.py
 MODEL = mujoco.MjModel.from_xml_path(str(MJCF_PATH))
 
 
@@ -56,7 +57,7 @@ DELETE = object()
 def test_the_fixture_artifacts_have_no_problems(run, rollout):
     assert run_record.validate(run) == []
     assert rollout_format.validate(rollout, MODEL.nq, MODEL.nv) == []
-    data = (RUN / actor_onnx.FILE).read_bytes()
+    data = (RUN / ACTOR).read_bytes()
     assert actor_onnx.validate(data, rollout) == []
     assert actor_onnx.validate(data, rollout, expected_step=run["total_steps"]) == []
 
@@ -384,7 +385,7 @@ def test_a_rollout_that_is_not_an_object_names_its_type():
 
 def actor_with(**metadata) -> bytes:
     """The fixture actor with some metadata_props replaced (None: removed)."""
-    model = onnx.load(str(RUN / actor_onnx.FILE))
+    model = onnx.load(str(RUN / ACTOR))
     props = {p.key: p.value for p in model.metadata_props}
     props.update(metadata)
     del model.metadata_props[:]
@@ -396,10 +397,9 @@ def actor_with(**metadata) -> bytes:
 
 def test_one_wrong_metadata_entry_of_the_actor_is_one_problem(rollout):
     mask = json.loads(
-        dict(
-            (p.key, p.value)
-            for p in onnx.load(str(RUN / actor_onnx.FILE)).metadata_props
-        )["obs_mask"]
+        dict((p.key, p.value) for p in onnx.load(str(RUN / ACTOR)).metadata_props)[
+            "obs_mask"
+        ]
     )
     blind = list(mask)
     blind[20:23] = [0.0, 0.0, 0.0]
@@ -599,7 +599,7 @@ def test_an_actor_that_is_not_onnx_or_not_this_rollouts_is_refused(rollout):
     other = copy.deepcopy(rollout)
     other["action"][3][2] += 1e-3
     recorded = other["action"][3]
-    [problem] = actor_onnx.validate((RUN / actor_onnx.FILE).read_bytes(), other)
+    [problem] = actor_onnx.validate((RUN / ACTOR).read_bytes(), other)
     assert problem.startswith("on the hero rollout's observation 3 it acts [")
     assert problem.endswith(
         f"but the rollout recorded {recorded} (max difference 0.001 > 1e-06): the "

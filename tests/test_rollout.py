@@ -12,12 +12,8 @@ import pytest
 from common.envs.quadruped import QuadrupedEnv, env_spec, evaluate
 from common.envs.quadruped import config as C
 from common.envs.quadruped.baselines import make_random, make_trot
-from common.envs.quadruped.rollout import (
-    FORMAT,
-    load_rollout,
-    record_rollout,
-    save_rollout,
-)
+from common.envs.quadruped.rollout import load_rollout, record_rollout, save_rollout
+from common.formats.rollout import FORMAT
 
 
 @pytest.fixture(scope="module")

@@ -90,7 +90,7 @@ def test_the_exported_actor_replays_its_hero_episode(tiny_run):
         ]
     )[:-1]
     session = ort.InferenceSession(
-        str(tiny_run / "walk_actor.onnx"), providers=["CPUExecutionProvider"]
+        str(tiny_run / "sac_actor.onnx"), providers=["CPUExecutionProvider"]
     )
     actions = session.run(None, {"obs": obs.astype(np.float32)})[0]
     assert np.abs(actions - np.array(rollout["action"])).max() < 1e-6

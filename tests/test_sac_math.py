@@ -256,6 +256,8 @@ def test_deterministic_action_is_tanh_of_the_mean(walk):
 # -- the loop's bookkeeping, on a real run ---------------------------------------------
 
 LOOP = [
+    "--seed",
+    "2",
     "--total_steps",
     "1200",
     "--learning_starts",
@@ -265,7 +267,7 @@ LOOP = [
     *TINY_NETWORKS,
     "--blind_velocity",
 ]
-"""1,100 warm-up steps (from seed 0 they hold falls and a 500-step time limit), one
+"""1,100 warm-up steps (from seed 2 they hold falls and a 500-step time limit), one
 evaluation and snapshot at 1,000, 100 gradient steps; finish() is left out."""
 
 

@@ -17,7 +17,11 @@ import pytest
 
 from common.envs.quadruped import QuadrupedEnv, env_spec
 from common.envs.quadruped import config as C
-from common.envs.quadruped.spec import main, to_json
+from common.envs.quadruped.spec import main
+
+
+def to_json(spec: dict) -> str:
+    return json.dumps(spec, indent=2) + "\n"
 
 
 @pytest.fixture

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from common.formats.run_record import HASHED_ARTIFACTS
+from common.formats.run_record import hashed_artifacts
 from tools import sweep
 
 REPO = Path(__file__).resolve().parents[1]
@@ -344,11 +344,12 @@ def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
     configs, code = sweep.check_flags(runs), walk.file_hashes()
     for run, made_with in zip(runs, (code, {**code, sweep.WALK: "0" * 64})):
         run.out_dir.mkdir(parents=True)
-        named = {name: "" for name in HASHED_ARTIFACTS}
+        named = {name: "" for name in hashed_artifacts("walk_actor.onnx")}
         for name in named:  # the files a finished run has, each as its record says
             (run.out_dir / name).write_bytes(name.encode())
             named[name] = hashlib.sha256(name.encode()).hexdigest()
         record = {
+            "actor": "walk_actor.onnx",
             "args": configs[run.name],
             "sha256": made_with,
             "artifact_sha256": named,

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from common.formats.run_record import HASHED_ARTIFACTS
+from common.formats.run_record import hashed_artifacts
 from tools import sweep
+
+HASHED = hashed_artifacts("walk_actor.onnx")
 
 
 def _sweep_error(capsys, *argv: str) -> str:
@@ -34,7 +36,7 @@ def test_two_runs_in_one_folder_are_refused_even_spelt_apart(tmp_path, capsys):
 def _finished_run(run: sweep.Run, config: dict, code: dict) -> None:
     """An out dir as a finished walk.py run leaves it: its files, and a record naming
     each by sha256 (stand-in bytes: nothing here trains)."""
-    files = {name: name.encode() for name in HASHED_ARTIFACTS}
+    files = {name: name.encode() for name in HASHED}
     snap = "snapshots/step_000200"
     files |= {f"{snap}/walk_actor.onnx": b"onnx", f"{snap}/hero_rollout.json": b"{}"}
     for rel, data in files.items():
@@ -45,9 +47,10 @@ def _finished_run(run: sweep.Run, config: dict, code: dict) -> None:
         return hashlib.sha256(files[rel]).hexdigest()
 
     record = {
+        "actor": "walk_actor.onnx",
         "args": config,
         "sha256": code,
-        "artifact_sha256": {name: sha(name) for name in HASHED_ARTIFACTS},
+        "artifact_sha256": {name: sha(name) for name in HASHED},
         "snapshots": [
             {
                 "step": 200,

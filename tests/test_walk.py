@@ -483,7 +483,8 @@ def test_export_matches_the_torch_actor_and_fails_loudly_when_it_would_not(tmp_p
     cfg = walk.Config(hidden_dim=32)
     actor = walk.Actor(23, 8, 32)
     obs = np.random.default_rng(1).normal(size=(300, 23)).astype(np.float32)
-    walk.export_onnx(actor, tmp_path / "a.onnx", cfg, 7, obs)
+    export = walk.measures(cfg).export  # the run's export: robot_measures' for walk.py
+    export(actor, tmp_path / "a.onnx", 7, obs)
     with torch.inference_mode():
         want = actor.act(torch.from_numpy(obs)).numpy()
     assert np.max(np.abs(onnx_actions(tmp_path / "a.onnx", obs) - want)) <= 1e-5
@@ -495,7 +496,7 @@ def test_export_matches_the_torch_actor_and_fails_loudly_when_it_would_not(tmp_p
 
     bad = Drifting(23, 8, 32)
     with pytest.raises(RuntimeError, match="disagrees"):
-        walk.export_onnx(bad, tmp_path / "b.onnx", cfg, 7, obs)
+        export(bad, tmp_path / "b.onnx", 7, obs)
     assert not (tmp_path / "b.onnx").exists()
 
 

@@ -394,6 +394,13 @@
       inertia = model.body_inertia;
     model.body_mass[b] = this.nominalMass * scale;
     for (var k = 0; k < 3; k++) inertia[3 * b + k] = this.nominalInertia[k] * scale;
+    // the masses' derived constants (subtree masses, inverse weights), keeping the
+    // state: mj_setConst leaves qpos0 in qpos
+    var data = this.data,
+      qpos = Float64Array.from(data.qpos);
+    this.mj.mj_setConst(model, data);
+    data.qpos.set(qpos);
+    this.mj.mj_forward(model, data);
     this.massScale = scale;
   };
 

@@ -10,10 +10,11 @@ as a snapshot the page can replay.
     python chapters/ch2.2_sac/sac.py --seed 0 --device cpu --resume  # after Ctrl-C
     python chapters/ch2.2_sac/sac.py --no-autotune --alpha 0.2  # a fixed temperature
 
-Writes into --out the same artifacts as chapter 2.5's walk.py (formats in
-docs/artifacts.md), swapped in together at the end. The networks, the replay buffer
-and the update below are the ones chapter 2.5 teaches a quadruped to walk with, byte for
-byte; the run's plumbing lives in common/training_run.py.
+Writes into --out the same artifacts as chapter 2.5's walk.py, its actor as
+sac_actor.onnx (formats in docs/artifacts.md), swapped in together at the end. The
+networks, the replay buffer and the update below are the ones chapter 2.5 teaches a
+quadruped to walk with, byte for byte; the flags every chapter shares are
+common/sac_config.py's, and the run's plumbing lives in common/training_run.py.
 """
 
 import signal
@@ -39,13 +40,8 @@ import torch.nn.functional as F
 from torch.distributions import Normal
 
 from common.envs import pendulum
-from common.envs.pendulum import (
-    ACT_DIM,
-    OBS_DIM,
-    PendulumEnv,
-    evaluate_many,
-    lowest_start,
-)
+from common.envs.pendulum import ACT_DIM, OBS_DIM, PendulumEnv
+from common.envs.pendulum.evaluate import evaluate_many, lowest_start
 from common.flags import default
 from common.provenance import code_hashes
 from common.sac_config import SACConfig, parse_sac_config
@@ -250,7 +246,12 @@ def evaluate_held_out(policy, seeds: list[int], envs: list[PendulumEnv]) -> list
     return [s.summary() for s in evaluate_many(policy, seeds, envs)]
 
 
-def reset_training_episode(env: PendulumEnv, rng: np.random.Generator) -> np.ndarray:
+def training_env(cfg: Config, rng: np.random.Generator) -> PendulumEnv:
+    """The env the loop trains in: the pendulum as it is, one body for every episode."""
+    return PendulumEnv()
+
+
+def reset_training_episode(env: PendulumEnv, cfg: Config, rng: np.random.Generator):
     """Each training episode starts from a fresh seed, never a held-out one."""
     return env.reset(seed=int(rng.integers(*TRAINING_SEEDS)))
 
@@ -264,18 +265,17 @@ def train(cfg: Config) -> dict:
     held-out starts. `run` keeps the folder, the log, Ctrl-C and the checkpoints."""
     device = pick_device(cfg.device)
     set_threads(cfg.threads)
-    header = run_header("sac.py", cfg, device, ("autotune", "alpha"))
-    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header) as run:
+    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header(cfg)) as run:
         torch.manual_seed(cfg.seed)
         rng = np.random.default_rng(cfg.seed)
-        env = PendulumEnv()
+        env = training_env(cfg, rng)
         learner = Learner(
             OBS_DIM, ACT_DIM, cfg.hidden_dim, cfg.lr, cfg.alpha, cfg.autotune, device
         )
         capacity = min(cfg.buffer_size, cfg.total_steps)
         buffer = ReplayBuffer(capacity, OBS_DIM, ACT_DIM, device, cfg.seed)
         run.track(learner=learner, buffer=buffer, env=env, rng=rng)
-        obs = run.start(reset_training_episode(env, rng))  # or the checkpoint's
+        obs = run.start(reset_training_episode(env, cfg, rng))  # or the checkpoint's
 
         for step in run.steps():
             if step <= cfg.learning_starts:  # warm-up: uniform random actions
@@ -290,7 +290,7 @@ def train(cfg: Config) -> dict:
             buffer.add(obs, action, reward, next_obs, terminated)
             obs = next_obs
             if terminated or truncated:
-                obs = reset_training_episode(env, rng)
+                obs = reset_training_episode(env, cfg, rng)
 
             if step > cfg.learning_starts:
                 batch = buffer.sample(cfg.batch_size)
@@ -307,11 +307,14 @@ def train(cfg: Config) -> dict:
 
 
 def measures(cfg: Config) -> Measures:
-    """How this chapter exports and measures an actor; its hero is the held-out start
-    nearest hanging down, which shows the whole swing-up."""
+    """How this chapter exports and measures an actor; its hero: the lowest start."""
     return robot_measures(
-        pendulum, cfg, "sac.py", evaluate_held_out, hero_start=lowest_start
+        pendulum, cfg, "sac.py", evaluate_held_out, None, lowest_start
     )
+
+
+def header(cfg: Config) -> str:
+    return run_header("sac.py", cfg, pick_device(cfg.device), ("autotune", "alpha"))
 
 
 def file_hashes() -> dict[str, str]:

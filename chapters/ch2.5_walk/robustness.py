@@ -171,8 +171,8 @@ class NotTheRun(Exception):
 
 def run_record(folder: Path) -> dict:
     """The folder's run.json, checked against its format, with the actor it names
-    (`actor`) the file it records by sha256 (which also turns away an actor of another size
-    or a truncated one before onnxruntime reads it)."""
+    (`actor`) the file it records by sha256 (which also turns away an actor of another
+    size or a truncated one before onnxruntime reads it)."""
     path = folder / "run.json"
     try:
         record = json.loads(path.read_text(encoding="utf-8"))

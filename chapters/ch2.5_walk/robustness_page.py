@@ -30,9 +30,8 @@ from build_site.svg import n, shell
 from build_site.tables import Table
 from build_site.values import format_kind
 from common.diagnostics import Diagnostics
-from common.formats import kinds
+from common.formats import kinds, run_record
 from common.formats import robustness as grid_format
-from common.formats.actor_onnx import FILE as ACTOR
 from common.formats.robustness import FILE, FORMAT, POLICIES
 
 # -- what the builder reads (build_site/chapter_figures.py) ----------------------------
@@ -144,7 +143,7 @@ def _check(path: Path, d, diags: Diagnostics) -> None:
     if not (isinstance(d.get("policy_sha256"), str) and _HEX.match(d["policy_sha256"])):
         bad(
             d,
-            f"policy_sha256 must be the 64-digit hex sha256 of {ACTOR}, "
+            "policy_sha256 must be the 64-digit hex sha256 of the run's actor, "
             f"got {d.get('policy_sha256')!r}",
         )
     hashes = d.get("sha256")
@@ -290,6 +289,16 @@ def stays_up(cell: dict) -> int:
 # -- staleness -------------------------------------------------------------------------
 
 
+def actor_name(record_path: Path) -> str:
+    """The actor file the run record beside the grid names (its `actor`), or a
+    placeholder that names no file when the record cannot say."""
+    try:
+        record = json.loads(record_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        record = None
+    return run_record.actor_file(record) or "(the actor run.json names)"
+
+
 def check_fresh(
     path: Path, grid: dict, diags: Diagnostics, recorded_actor: str | None
 ) -> None:
@@ -297,7 +306,7 @@ def check_fresh(
     has changed. A seed run's actor stays out of git: where the file is absent, the
     sha256 its run record names for it (`recorded_actor`) stands in for it."""
     root, changed = diags.root, []
-    actor = path.with_name(ACTOR)
+    actor = path.with_name(actor_name(path.with_name(run_record.FILE)))
     if actor.is_file():
         actor_sha256 = hashlib.sha256(actor.read_bytes()).hexdigest()
     else:

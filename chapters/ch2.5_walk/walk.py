@@ -13,8 +13,9 @@ of the nominal body, and that moment is kept as a snapshot the page can replay.
 Writes into --out: walk_actor.onnx, hero_rollout.json, training_curve.csv,
 training_evals.csv, train.log, run.json and snapshots/ (formats in docs/artifacts.md),
 all swapped in together at the end; checkpoint.pt and .unfinished/ while a run is
-unfinished. The run's plumbing (the folder, checkpoints, the log, the run record) lives
-in common/training_run.py; this file is the algorithm and the loop.
+unfinished. The flags every chapter shares are common/sac_config.py's, and the run's
+plumbing (the folder, checkpoints, the log, the run record) lives in
+common/training_run.py; this file is the algorithm, the loop and the quadruped's own.
 """
 
 import signal
@@ -282,6 +283,13 @@ def observation_mask(cfg: Config) -> np.ndarray:
     return mask
 
 
+def training_env(cfg: Config, rng: np.random.Generator) -> AgentView:
+    """The env the loop trains in: the quadruped as the agent sees it. `rng` is the
+    run's generator, for an env that draws as it steps; this one's body changes only
+    at each reset, below."""
+    return AgentView(QuadrupedEnv(), observation_mask(cfg))
+
+
 def reset_training_episode(view: AgentView, cfg: Config, rng: np.random.Generator):
     """Each training episode: a fresh reset seed (never a held-out one) and, with domain
     randomization, a new torso mass."""
@@ -310,17 +318,16 @@ def train(cfg: Config) -> dict:
     held-out starts. `run` keeps the folder, the log, Ctrl-C and the checkpoints."""
     device = pick_device(cfg.device)
     set_threads(cfg.threads)
-    header = run_header("walk.py", cfg, device, ("domain_rand", "blind_velocity"))
-    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header) as run:
+    with TrainingRun(cfg, Path(__file__), REPO, measures(cfg), header(cfg)) as run:
         torch.manual_seed(cfg.seed)
         rng = np.random.default_rng(cfg.seed)
-        env = AgentView(QuadrupedEnv(), observation_mask(cfg))
+        env = training_env(cfg, rng)
         learner = Learner(
             OBS_DIM, ACT_DIM, cfg.hidden_dim, cfg.lr, cfg.alpha, cfg.autotune, device
         )
         capacity = min(cfg.buffer_size, cfg.total_steps)
         buffer = ReplayBuffer(capacity, OBS_DIM, ACT_DIM, device, cfg.seed)
-        run.track(learner=learner, buffer=buffer, env=env.env, rng=rng)
+        run.track(learner=learner, buffer=buffer, env=env, rng=rng)
         obs = run.start(reset_training_episode(env, cfg, rng))  # or the checkpoint's
 
         for step in run.steps():
@@ -331,6 +338,8 @@ def train(cfg: Config) -> dict:
                     obs_t = torch.as_tensor(obs, dtype=torch.float32, device=device)
                     action = learner.actor.sample(obs_t)[0].cpu().double().numpy()
             next_obs, reward, terminated, truncated, _ = env.step(action)
+            # A time limit is no failure: `terminated` stays False, so the critic
+            # still bootstraps from the last state of a truncated episode.
             buffer.add(obs, action, reward, next_obs, terminated)
             obs = next_obs
             if terminated or truncated:
@@ -355,6 +364,11 @@ def measures(cfg: Config) -> Measures:
     inside the exported file, which is then fed the raw observation."""
     mask = observation_mask(cfg)
     return robot_measures(quadruped, cfg, "walk.py", evaluate_held_out, mask)
+
+
+def header(cfg: Config) -> str:
+    shown = ("domain_rand", "blind_velocity")
+    return run_header("walk.py", cfg, pick_device(cfg.device), shown)
 
 
 def file_hashes() -> dict[str, str]:

@@ -1,4 +1,5 @@
-"""What every robot package's spec, baselines and rollout modules do alike, written once.
+"""What every robot package's spec, baselines and rollout modules do alike, written
+once.
 
 A robot package (common/envs/<robot>/) says what is its own: its spec's constants, its
 baseline policies, the traces its hero rollout keeps. The parts here are the same for

@@ -1,4 +1,5 @@
-"""The exported actor, `<program>_actor.onnx`: the contract every consumer of it relies on.
+"""The exported actor, `<program>_actor.onnx`: the contract every consumer of it relies
+on.
 
 The file is named after the chapter's program that exported it (chapter 2.5's walk.py
 writes `walk_actor.onnx`, chapter 2.2's sac.py `sac_actor.onnx`), and the run record
@@ -32,6 +33,8 @@ NAME_RULE = re.compile(r"[a-z][a-z0-9_]*_actor\.onnx")
 def file_for(program: str) -> str:
     """The actor's file name for a chapter's program (a path or a file name)."""
     return Path(program).stem + SUFFIX
+
+
 INPUT = "obs"
 OUTPUT = "action"
 ELEMENT_TYPE = "float32"

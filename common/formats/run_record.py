@@ -43,6 +43,8 @@ def actor_file(run) -> str | None:
     name = run.get("actor") if isinstance(run, dict) else None
     ok = isinstance(name, str) and actor_onnx.NAME_RULE.fullmatch(name)
     return name if ok else None
+
+
 BASELINES = ("stand", "random", "trot")
 """The quadruped's baselines, the default below until every caller names its env's."""
 

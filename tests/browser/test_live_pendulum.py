@@ -26,7 +26,7 @@ from build_site import player, write
 from build_site.values import format_kind
 from common.envs.pendulum import PendulumEnv
 from common.envs.pendulum.config import MJCF_PATH
-from common.formats import actor_onnx, kinds
+from common.formats import kinds
 
 from .test_player import go_live, open_player
 from .test_player_controls import mulberry32
@@ -40,11 +40,12 @@ def built(root) -> dict:
     diags = write.build(root, root / "site", strict=True)
     assert not diags.failed(strict=True), diags.report()
     art = root / "policies" / CHAPTER
+    run = json.loads((art / "run.json").read_text())
     return {
         "url": (root / "site" / CHAPTER / "index.html").as_uri(),
-        "run": json.loads((art / "run.json").read_text()),
+        "run": run,
         "rollout": json.loads((art / "hero_rollout.json").read_text()),
-        "onnx": (art / actor_onnx.FILE).read_bytes(),
+        "onnx": (art / run["actor"]).read_bytes(),
     }
 
 

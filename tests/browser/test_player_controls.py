@@ -115,14 +115,16 @@ RUN = "async (n) => Z2RPlayer.players[0].sim.run(n)"
 
 def test_the_slider_gives_the_body_python_gives(new_page, server):
     """Every body's mass and inertia in the page's model are Python's after
-    set_torso_mass_scale, to the bit, as the slider moves and after leaving Live and
+    set_torso_mass_scale, to the bit, and so are the subtree masses and inverse weights
+    MuJoCo derives from them, as the slider moves and after leaving Live and
     pressing it again (startLive applies the slider's value)."""
     page, _ = new_page()
     open_player(page, f"{server}/{CHAPTER}/index.html")
     go_live(page)
     read = (
         "() => { const m = Z2RPlayer.players[0].sim.model; return "
-        "[Array.from(m.body_mass), Array.from(m.body_inertia)]; }"
+        "[Array.from(m.body_mass), Array.from(m.body_inertia), "
+        "Array.from(m.body_subtreemass), Array.from(m.dof_invweight0)]; }"
     )
     for mass, again in ((0.65, False), (1.85, False), (1.0, False), (0.55, True)):
         move_slider(page, mass)
@@ -131,9 +133,12 @@ def test_the_slider_gives_the_body_python_gives(new_page, server):
             go_live(page)
         env = QuadrupedEnv()
         env.set_torso_mass_scale(mass)
-        got_mass, got_inertia = page.evaluate(read)
+        got_mass, got_inertia, got_subtree, got_invweight = page.evaluate(read)
         assert got_mass == env.model.body_mass.tolist(), mass
         assert got_inertia == env.model.body_inertia.ravel().tolist(), mass
+        # and what MuJoCo derives from them (mj_setConst on both sides), to the ulp
+        assert np.allclose(got_subtree, env.model.body_subtreemass, rtol=4e-16, atol=0)
+        assert np.allclose(got_invweight, env.model.dof_invweight0, rtol=1e-15, atol=0)
         assert page.inner_text('[data-readout="mass"]') == f"{mass:.2f}x"
 
 

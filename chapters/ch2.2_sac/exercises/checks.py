@@ -19,8 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from measure import balances, describe, finished_runs, measure, train  # noqa: E402
 
-from common.exercise_checks import SMOKE  # noqa: E402
-from common.exercise_checks import runs_to_judge as find_runs  # noqa: E402
+from tools.exercise_checks import SMOKE  # noqa: E402
+from tools.exercise_checks import runs_to_judge as find_runs  # noqa: E402
 
 
 def runs_to_judge(name: str, tmp_path_factory) -> list[dict]:

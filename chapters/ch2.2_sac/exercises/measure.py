@@ -1,5 +1,5 @@
 """What chapter 2.2's exercise measures, shared by the reader's check and the author's
-recording step (the runs themselves: common/exercise_runs.py).
+recording step (the runs themselves: tools/exercise_runs.py).
 
 ex1 trains the same pendulum from seeds 0, 1 and 2 twice: with the temperature tuned
 towards its entropy target (the default) and with alpha held at its starting value. It
@@ -16,9 +16,9 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
 
-from common import exercise_runs  # noqa: E402
 from common.envs import robot_for_dir  # noqa: E402
-from common.exercise_runs import READER_RUNS  # noqa: E402
+from tools import exercise_runs  # noqa: E402
+from tools.exercise_runs import READER_RUNS  # noqa: E402
 
 AUTHOR_RUNS = HERE / "runs"
 """Where the author's recording step trains, apart from any reader's runs."""

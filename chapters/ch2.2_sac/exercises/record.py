@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import measure  # noqa: E402
 
-from common.exercise_checks import record_main  # noqa: E402
+from tools.exercise_checks import record_main  # noqa: E402
 
 if __name__ == "__main__":
     description = __doc__.split("\n\n")[0]

@@ -3,7 +3,7 @@
     python tools/sweep.py sweeps/ex1.yaml                     # the Run: runs/ex1/
     pytest chapters/ch2.5_walk/exercises/checks.py -k ex1 -s  # the Check: judges them
 
-The check reads `runs/<id>/` (READER_RUNS in common/exercise_runs.py), says which
+The check reads `runs/<id>/` (READER_RUNS in tools/exercise_runs.py), says which
 folders it read, and trains nothing: a run that is missing, unfinished or made with
 other flags than the sweep file's fails the check with the command that makes it. It
 never writes the course's files; recording the chapter's results/<id>.json is the
@@ -24,8 +24,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from measure import describe, finished_runs, measure, train, walks  # noqa: E402
 
-from common.exercise_checks import SMOKE  # noqa: E402
-from common.exercise_checks import runs_to_judge as find_runs  # noqa: E402
+from tools.exercise_checks import SMOKE  # noqa: E402
+from tools.exercise_checks import runs_to_judge as find_runs  # noqa: E402
 
 
 def runs_to_judge(name: str, tmp_path_factory) -> list[dict]:

@@ -20,10 +20,10 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[2]
 sys.path.insert(0, str(REPO))
 
-from common import exercise_runs  # noqa: E402
 from common.envs import robot_for_dir  # noqa: E402
-from common.exercise_runs import READER_RUNS  # noqa: E402
 from common.stats import MEASURES  # noqa: E402
+from tools import exercise_runs  # noqa: E402
+from tools.exercise_runs import READER_RUNS  # noqa: E402
 
 AUTHOR_RUNS = HERE / "runs"
 """Where the author's recording step trains, apart from any reader's runs."""

@@ -1,15 +1,11 @@
 """The chapter 2.5 quadruped: MJCF body, env, spec, baselines and the one evaluate()."""
 
-from .baselines import baseline_summaries
 from .config import ACT_DIM, OBS_DIM
 from .env import EpisodeOver, QuadrupedEnv
 from .evaluate import EpisodeStats, evaluate
 from .spec import env_spec
-from .rollout import record_rollout
 
 __all__ = [
-    "baseline_summaries",
-    "record_rollout",
     "ACT_DIM",
     "OBS_DIM",
     "EpisodeOver",

@@ -81,3 +81,7 @@ SHOVE_FORCE = 60.0
 button)."""
 SHOVE_CONTROL_STEPS = 5
 """Control steps a shove lasts (0.1 s): an impulse of 6 N s at scale 1."""
+MAX_LATENCY_STEPS = 4
+"""The longest action latency the body can be given, in control steps (80 ms): the
+servos keep this many control periods of past targets (the MJCF's `nsample` is
+MAX_LATENCY_STEPS * SUBSTEPS physics steps of history)."""

@@ -70,6 +70,10 @@ class QuadrupedEnv:
         self._torso_id = m.body("torso").id
         self.nominal_torso_mass = float(m.body_mass[self._torso_id])
         self._nominal_torso_inertia = m.body_inertia[self._torso_id].copy()
+        self._floor_id = m.geom("floor").id
+        self.nominal_floor_friction = float(m.geom_friction[self._floor_id, 0])
+        self.nominal_kp = float(m.actuator_gainprm[self._ctrl_idx.start, 0])
+        self._latency_steps = 0
         self._warnings = [
             self.data.warning[getattr(mujoco.mjtWarning, w)]
             for w in C.UNSTABLE_WARNINGS
@@ -84,6 +88,8 @@ class QuadrupedEnv:
     control_period = C.CONTROL_PERIOD
 
     # -- the body ----------------------------------------------------------------------
+    # Each setter writes MuJoCo's own model fields and holds until changed; call them
+    # before reset(), as a randomizer does at the start of every training episode.
     @property
     def torso_mass(self) -> float:
         return float(self.model.body_mass[self._torso_id])
@@ -91,13 +97,67 @@ class QuadrupedEnv:
     def set_torso_mass_scale(self, scale: float) -> None:
         """Scale the torso's mass (domain randomization); 1.0 restores the nominal body.
 
-        Inertia scales with it, as for a denser torso of the same shape."""
-        if not np.isfinite(scale) or scale <= 0:
-            raise ValueError(
-                f"torso mass scale must be a positive finite number, got {scale!r}"
-            )
+        Inertia scales with it, as for a denser torso of the same shape; mj_setConst
+        then recomputes what MuJoCo derives from masses (subtree masses, inverse
+        weights), which would otherwise stay the nominal body's. The state is kept: a
+        change mid-episode (the page's mass slider) continues from where the body is."""
+        _check_positive("torso mass scale", scale)
         self.model.body_mass[self._torso_id] = scale * self.nominal_torso_mass
         self.model.body_inertia[self._torso_id] = scale * self._nominal_torso_inertia
+        qpos = self.data.qpos.copy()  # mj_setConst leaves qpos0 in data.qpos
+        mujoco.mj_setConst(self.model, self.data)
+        self.data.qpos[:] = qpos  # so a change mid-episode keeps the body where it is
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def floor_friction(self) -> float:
+        return float(self.model.geom_friction[self._floor_id, 0])
+
+    def set_floor_friction(self, mu: float) -> None:
+        """The floor's sliding friction coefficient (nominal 1.0). The floor has contact
+        priority (quadruped.xml), so its value alone rules each foot's contact."""
+        _check_positive("floor friction", mu)
+        self.model.geom_friction[self._floor_id, 0] = mu
+
+    @property
+    def motor_strength(self) -> float:
+        return (
+            float(self.model.actuator_gainprm[self._ctrl_idx.start, 0])
+            / self.nominal_kp
+        )
+
+    def set_motor_strength(self, scale: float) -> None:
+        """Scale every servo's stiffness kp: a position servo's force is
+        kp * (target - q) - kv * qdot, so gainprm[0] and biasprm[1] (-kp) move
+        together."""
+        _check_positive("motor strength", scale)
+        kp = scale * self.nominal_kp
+        self.model.actuator_gainprm[self._ctrl_idx, 0] = kp
+        self.model.actuator_biasprm[self._ctrl_idx, 1] = -kp
+
+    @property
+    def latency_steps(self) -> int:
+        return self._latency_steps
+
+    def set_action_latency(self, steps: int) -> None:
+        """Every servo acts on the target sent `steps` control steps ago, by MuJoCo's
+        own actuator delay (its history of past targets lives in mjData). The delay is
+        half a physics step short of whole control periods, so the zero-order hold
+        picks the target of exactly `steps` control steps before, whatever the
+        rounding of time."""
+        if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
+            raise TypeError(
+                f"latency must be a whole number of control steps, got {steps!r}"
+            )
+        if not 0 <= steps <= C.MAX_LATENCY_STEPS:
+            raise ValueError(
+                f"latency must be 0 to {C.MAX_LATENCY_STEPS} control steps (the "
+                f"servos' history), got {steps}"
+            )
+        half_step = self.model.opt.timestep / 2
+        delay = steps * C.CONTROL_PERIOD - half_step if steps else 0.0
+        self.model.actuator_delay[self._ctrl_idx] = delay
+        self._latency_steps = int(steps)
 
     # -- the episode -------------------------------------------------------------------
     def reset(self, seed: int) -> np.ndarray:
@@ -119,6 +179,15 @@ class QuadrupedEnv:
             -C.RESET_JITTER, C.RESET_JITTER, C.ACT_DIM
         )
         d.ctrl[self._ctrl_idx] = self._default_pose
+        for i, target in zip(
+            range(self._ctrl_idx.start, self._ctrl_idx.stop), self._default_pose
+        ):
+            # a latent servo's past targets: the crouch, as if held since long before
+            samples = int(self.model.actuator_history[i, 0])
+            if samples:
+                mujoco.mj_initCtrlHistory(
+                    self.model, d, i, None, np.full((samples, 1), target)
+                )
         mujoco.mj_forward(self.model, d)
         self._t = 0
         self._done = False
@@ -215,11 +284,17 @@ class QuadrupedEnv:
             "done": self._done,
             "obs": self._obs.copy(),
             "torso_mass_scale": self.torso_mass / self.nominal_torso_mass,
+            "floor_friction": self.floor_friction,
+            "motor_strength": self.motor_strength,
+            "latency_steps": self._latency_steps,
             "shove": (self._shove_force, self._shove_left),
         }
 
     def restore(self, snap: dict) -> None:
         self.set_torso_mass_scale(snap["torso_mass_scale"])
+        self.set_floor_friction(snap["floor_friction"])
+        self.set_motor_strength(snap["motor_strength"])
+        self.set_action_latency(snap["latency_steps"])
         mujoco.mj_setState(
             self.model, self.data, snap["physics"], mujoco.mjtState.mjSTATE_INTEGRATION
         )
@@ -244,6 +319,13 @@ class QuadrupedEnv:
         )
         obs[OBS["torso_velocity"]] = d.qvel[rv : rv + 3]
         return obs
+
+
+def _check_positive(what: str, value: float) -> None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{what} must be a number, got {value!r}")
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{what} must be a positive finite number, got {value!r}")
 
 
 def _as_slice(indices: list[int], what: str) -> slice:

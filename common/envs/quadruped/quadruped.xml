@@ -9,7 +9,9 @@
   <default>
     <joint type="hinge" axis="0 1 0" range="-1.6 1.6" damping="0.5" armature="0.01"/>
     <geom type="capsule" friction="1.0 0.02 0.002" condim="3" density="800"/>
-    <position kp="40" kv="1.0" ctrlrange="-1.6 1.6" forcerange="-15 15"/>
+    <!-- nsample: 16 physics steps (4 control steps) of past targets, so a latency can be
+         given to every servo at run time (actuator_delay, zero-order hold); 0 by default -->
+    <position kp="40" kv="1.0" ctrlrange="-1.6 1.6" forcerange="-15 15" nsample="16" interp="zoh"/>
     <default class="thigh">
       <geom size="0.025" fromto="0 0 0 0 0 -0.16" rgba="0.85 0.55 0.25 1"/>
     </default>
@@ -23,7 +25,9 @@
 
   <worldbody>
     <light pos="0 -2 3" dir="0 0.6 -1"/>
-    <geom name="floor" type="plane" size="0 0 0.1" rgba="0.9 0.9 0.88 1"/>
+    <!-- priority: the floor's friction, not the larger of the two, rules every foot's
+         contact, so a slippery floor is the floor's friction alone -->
+    <geom name="floor" type="plane" size="0 0 0.1" priority="1" rgba="0.9 0.9 0.88 1"/>
 
     <body name="torso" pos="0 0 0.30">
       <freejoint name="root"/>

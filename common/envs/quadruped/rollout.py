@@ -29,5 +29,7 @@ def record_rollout(policy: Policy, seed: int, env: QuadrupedEnv | None = None) -
         env,
         env_spec(),
         state_traces={"torso_x": lambda e: float(e.data.qpos[0])},
-        step_traces={"foot_contact": lambda info: [info["foot_contact"][f] for f in FEET]},
+        step_traces={
+            "foot_contact": lambda info: [info["foot_contact"][f] for f in FEET]
+        },
     )

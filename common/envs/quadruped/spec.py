@@ -48,6 +48,19 @@ def env_spec() -> dict:
             "rule": "xfrc_applied[torso].x = direction * scale * force_n during each "
             "of the next control_steps control steps, then 0",
         },
+        "body_changes": {
+            "mass": "body_mass[torso_body] and body_inertia[torso_body] = scale * "
+            "nominal; then mj_setConst, keeping qpos",
+            "floor_geom": "floor",
+            "friction": "geom_friction[floor_geom][0] = mu (the floor has contact "
+            "priority, so mu alone rules each foot's contact)",
+            "motor_strength": "actuator_gainprm[i][0] = scale * kp, "
+            "actuator_biasprm[i][1] = -scale * kp, for every servo",
+            "max_latency_steps": C.MAX_LATENCY_STEPS,
+            "latency": "actuator_delay[i] = steps * control_period - timestep / 2 "
+            "(0 for none), zero-order hold; at reset every servo's past targets are "
+            "its default_pose entry (mj_initCtrlHistory)",
+        },
         "reward": {
             "weights": dict(C.REWARD_WEIGHTS),
             "ride_height": C.RIDE_HEIGHT,

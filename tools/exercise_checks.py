@@ -13,7 +13,7 @@ import argparse
 import os
 from collections.abc import Callable
 
-from common.exercise_runs import NoRuns, shown
+from tools.exercise_runs import NoRuns, shown
 
 SMOKE = os.environ.get("ZERO2ROBOT_EXERCISE_SMOKE") == "1"
 """ZERO2ROBOT_EXERCISE_SMOKE=1: train a tiny sweep now and judge that (CI proves the
