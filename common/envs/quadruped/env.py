@@ -69,11 +69,10 @@ class QuadrupedEnv:
         self._touch_adr = [int(m.sensor_adr[m.sensor(f"{f}_touch").id]) for f in C.FEET]
         self._torso_id = m.body("torso").id
         self.nominal_torso_mass = float(m.body_mass[self._torso_id])
-        self._nominal_torso_inertia = m.body_inertia[self._torso_id].copy()
+        self.nominal_torso_inertia = m.body_inertia[self._torso_id].copy()
         self._floor_id = m.geom("floor").id
         self.nominal_floor_friction = float(m.geom_friction[self._floor_id, 0])
         self.nominal_kp = float(m.actuator_gainprm[self._ctrl_idx.start, 0])
-        self._latency_steps = 0
         self._warnings = [
             self.data.warning[getattr(mujoco.mjtWarning, w)]
             for w in C.UNSTABLE_WARNINGS
@@ -103,7 +102,7 @@ class QuadrupedEnv:
         change mid-episode (the page's mass slider) continues from where the body is."""
         _check_positive("torso mass scale", scale)
         self.model.body_mass[self._torso_id] = scale * self.nominal_torso_mass
-        self.model.body_inertia[self._torso_id] = scale * self._nominal_torso_inertia
+        self.model.body_inertia[self._torso_id] = scale * self.nominal_torso_inertia
         qpos = self.data.qpos.copy()  # mj_setConst leaves qpos0 in data.qpos
         mujoco.mj_setConst(self.model, self.data)
         self.data.qpos[:] = qpos  # so a change mid-episode keeps the body where it is
@@ -137,27 +136,14 @@ class QuadrupedEnv:
 
     @property
     def latency_steps(self) -> int:
-        return self._latency_steps
+        """The servos' latency in control steps, read back from the model's delay."""
+        delay = float(self.model.actuator_delay[self._ctrl_idx.start])
+        return round((delay + self.model.opt.timestep / 2) / C.CONTROL_PERIOD)
 
     def set_action_latency(self, steps: int) -> None:
         """Every servo acts on the target sent `steps` control steps ago, by MuJoCo's
-        own actuator delay (its history of past targets lives in mjData). The delay is
-        half a physics step short of whole control periods, so the zero-order hold
-        picks the target of exactly `steps` control steps before, whatever the
-        rounding of time."""
-        if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
-            raise TypeError(
-                f"latency must be a whole number of control steps, got {steps!r}"
-            )
-        if not 0 <= steps <= C.MAX_LATENCY_STEPS:
-            raise ValueError(
-                f"latency must be 0 to {C.MAX_LATENCY_STEPS} control steps (the "
-                f"servos' history), got {steps}"
-            )
-        half_step = self.model.opt.timestep / 2
-        delay = steps * C.CONTROL_PERIOD - half_step if steps else 0.0
-        self.model.actuator_delay[self._ctrl_idx] = delay
-        self._latency_steps = int(steps)
+        own actuator delay (its history of past targets lives in mjData)."""
+        self.model.actuator_delay[self._ctrl_idx] = servo_delay(steps)
 
     # -- the episode -------------------------------------------------------------------
     def reset(self, seed: int) -> np.ndarray:
@@ -286,7 +272,7 @@ class QuadrupedEnv:
             "torso_mass_scale": self.torso_mass / self.nominal_torso_mass,
             "floor_friction": self.floor_friction,
             "motor_strength": self.motor_strength,
-            "latency_steps": self._latency_steps,
+            "latency_steps": self.latency_steps,
             "shove": (self._shove_force, self._shove_left),
         }
 
@@ -319,6 +305,24 @@ class QuadrupedEnv:
         )
         obs[OBS["torso_velocity"]] = d.qvel[rv : rv + 3]
         return obs
+
+
+def servo_delay(steps: int) -> float:
+    """MuJoCo's actuator delay, in seconds, for a latency of `steps` control steps:
+    half a physics step short of whole control periods, so the zero-order hold picks
+    the target of exactly `steps` control steps before, whatever the rounding of
+    time (0 for none)."""
+    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral):
+        raise TypeError(
+            f"latency must be a whole number of control steps, got {steps!r}"
+        )
+    if not 0 <= steps <= C.MAX_LATENCY_STEPS:
+        raise ValueError(
+            f"latency must be 0 to {C.MAX_LATENCY_STEPS} control steps (the "
+            f"servos' history), got {steps}"
+        )
+    half_step = C.CONTROL_PERIOD / C.SUBSTEPS / 2
+    return steps * C.CONTROL_PERIOD - half_step if steps else 0.0
 
 
 def _check_positive(what: str, value: float) -> None:
