@@ -144,7 +144,7 @@
         sim.obs[layout.torso_up.start + 2] < fall.min_upright
       );
     },
-    // PendulumEnv: nothing ends it early (terminates: false); only episode_steps
+    // PendulumEnv: only episode_steps ends it (its Outcome does not terminate)
     truncation: function () {
       return false;
     },

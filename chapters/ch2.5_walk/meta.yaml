@@ -11,9 +11,9 @@ claims:
 - id: hero-is-the-first-start
   text: the hero episode is the first held-out start, a rule fixed before training
   expr: run.hero.seed == run.evaluation.eval_seed and run.hero.summary == run.final.per_start[0]
-- id: hero-is-the-best-start
-  text: by distance the hero episode is the best of the held-out starts
-  expr: run.hero.rank == 1
+- id: hero-is-neither-best-nor-worst
+  text: by distance the hero episode is neither the best nor the worst of the held-out starts
+  expr: 1 < run.hero.rank < run.hero.of
 - id: walks-by-20k
   text: the reference run's mean held-out distance clears half a metre by 20,000 env steps
   expr: reference_run.emergence_step <= 20000
@@ -45,9 +45,14 @@ claims:
 - id: ex1-budget-after-emergence
   text: the exercise budget is past the step where the reference run first walks
   expr: reference_run.emergence_step <= exercise_runs.ex1.budget_steps
-- id: learned-earns-more-on-average
-  text: on average over the held-out starts the learned gait earns more return than the trot
-  expr: run.final.episode_return.mean > run.baselines.trot.episode_return.mean
+- id: reference-returns-within-a-few-percent
+  text: on the reference seed the learned gait's and the trot's mean returns are within a few percent
+  expr: >-
+    abs(run.final.episode_return.mean - run.baselines.trot.episode_return.mean)
+    < 0.05 * run.baselines.trot.episode_return.mean
+- id: pooled-learned-earns-more
+  text: pooled over the three seeds' starts, the learned gaits earn more return than the trot
+  expr: seeds_pooled.episode_return.mean > run.baselines.trot.episode_return.mean
 - id: learned-does-not-always-stay-up
   text: some held-out starts of the learned gait end in a fall; the trot's never do
   expr: >-
@@ -58,11 +63,12 @@ claims:
   expr: >-
     all(s.episode_return > max(t.episode_return for t in run.baselines.trot.per_start)
     for s in run.final.per_start if not s.terminated)
-- id: every-seed-earns-more-and-falls-somewhere
-  text: every seed's final policy out-earns the trot on average, and none finishes every start
+- id: seeds-1-and-2-earn-more-and-none-finishes-every-start
+  text: seeds 1 and 2 out-earn the trot on average, and no seed finishes every start
   expr: >-
-    all(s.final.episode_return.mean > run.baselines.trot.episode_return.mean
-    and s.final.stays_up < s.final.episodes for s in seeds)
+    seeds[1].final.episode_return.mean > run.baselines.trot.episode_return.mean
+    and seeds[2].final.episode_return.mean > run.baselines.trot.episode_return.mean
+    and all(s.final.stays_up < s.final.episodes for s in seeds)
     and seeds[1].final.episodes == seeds[2].final.episodes
 - id: robustness-grid-layout
   text: the robustness grid's rows and columns are the ones the prose names
@@ -82,26 +88,32 @@ claims:
   text: on the nominal torso the trot stays up from every start after the button's shove
   expr: robustness.policies.trot[1][1].stays_up_frac == 1
 - id: trot-falls-to-a-double-shove
-  text: a shove twice the button's fells the trot from every start on every torso
-  expr: all(row[2].stays_up_frac == 0 for row in robustness.policies.trot)
-- id: button-shove-every-seed-less-steady-than-the-trot
   text: >-
-    at the button's shove on the nominal torso every seed's gait stays up less often
-    than the trot
+    a shove twice the button's fells the trot from every start on the three lighter
+    torsos and from most starts on the heaviest
   expr: >-
-    all(s.robustness.policies.learned[1][1].stays_up_frac
-    < robustness.policies.trot[1][1].stays_up_frac for s in seeds)
+    robustness.policies.trot[0][2].stays_up_frac == 0
+    and robustness.policies.trot[1][2].stays_up_frac == 0
+    and robustness.policies.trot[2][2].stays_up_frac == 0
+    and 0 < robustness.policies.trot[3][2].stays_up_frac < 0.5
+- id: button-shove-two-seeds-less-steady-than-the-trot
+  text: >-
+    at the button's shove on the nominal torso two seeds' gaits stay up less often than
+    the trot, and the third as often
+  expr: >-
+    len(s for s in seeds if s.robustness.policies.learned[1][1].stays_up_frac
+    < robustness.policies.trot[1][1].stays_up_frac) == 2
+    and all(s.robustness.policies.learned[1][1].stays_up_frac
+    <= robustness.policies.trot[1][1].stays_up_frac for s in seeds)
 - id: learned-sometimes-survives-hard-shoves
   text: on every seed the learned gait sometimes survives a shove twice the button's
   expr: >-
     all(any(row[2].stays_up_frac > 0 for row in s.robustness.policies.learned)
     for s in seeds)
-- id: learned-no-steadier-when-lighter
+- id: learned-less-steady-when-lighter
   text: >-
-    unshoved, no seed's gait stays up more often on the lightest torso than on the
-    heaviest, and two of the three stay up less often there
+    unshoved, every seed's gait stays up less often on the lightest torso than on the
+    heaviest
   expr: >-
     all(s.robustness.policies.learned[0][0].stays_up_frac
-    <= s.robustness.policies.learned[3][0].stays_up_frac for s in seeds)
-    and len(s for s in seeds if s.robustness.policies.learned[0][0].stays_up_frac
-    < s.robustness.policies.learned[3][0].stays_up_frac) == 2
+    < s.robustness.policies.learned[3][0].stays_up_frac for s in seeds)
