@@ -20,23 +20,65 @@ and dark), never one baked for one background.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from html import escape
 
 from common.envs import Robot
 from common.outcome import Outcome
 
-from .svg import attrs, n, shell
+from .svg import attrs, n, narrowest_px, shell, wide_or_narrow
 from .values import format_kind
 
-WIDTH, HEIGHT = 640.0, 344.0
-LEFT, RIGHT = 58.0, 548.0
-"""SVG x of the plot's step 0 and of its last step; the baselines' labels go right."""
-TOP, BOTTOM = 22.0, 214.0
-"""SVG y of the distance panel's top and bottom."""
-UP_TOP, UP_BOTTOM = 240.0, 292.0
-"""SVG y of the stays-up panel's 100% and 0%."""
-BELOW_AXIS = HEIGHT - UP_BOTTOM
+
+@dataclass(frozen=True)
+class Layout:
+    """Where one drawing of the poster puts things, in SVG units. The wide drawing
+    names its baselines and the stays-up panel's colours right of the plot; the
+    narrow one (a phone's column, read at 1:1 or larger) names them in a legend under
+    the step axis, breaks its note in two lines and has fewer step ticks."""
+
+    width: float
+    left: float
+    """SVG x of the plot's step 0."""
+    right: float
+    """SVG x of its last step."""
+    note: tuple[str, ...]
+    """How the note over the plot breaks into lines: "{starts}" and "{band}" are
+    filled in."""
+    step_ticks: int
+    """About how many step ticks the axis gets."""
+    names_beside: bool
+    """The baselines' and the stays-up panel's names right of the plot (else in a
+    legend under the step axis)."""
+
+
+WIDE = Layout(
+    width=640.0,
+    left=58.0,
+    right=548.0,
+    note=("mean over {starts} per evaluation{band}",),
+    step_ticks=6,
+    names_beside=True,
+)
+NARROW = Layout(
+    width=320.0,
+    left=46.0,
+    right=300.0,
+    note=("mean over {starts}", "per evaluation{band}"),
+    step_ticks=3,
+    names_beside=False,
+)
+LINE = 14.0
+"""SVG units between two lines of the note."""
+PANEL_H, UP_GAP, UP_H = 192.0, 26.0, 52.0
+"""The measure's panel's height, the gap under it, the stays-up panel's height."""
+BELOW_AXIS = 52.0
 """SVG units under the step axis, for its tick labels and its name."""
+LEGEND_LINE = 18.0
+"""SVG units per line of the narrow drawing's legend."""
+CHAR_W = 6.6
+"""A generous width of one character of 11-px tick-label text, in SVG units, for
+laying out the legend's entries (the font is the reader's, so not measured here)."""
 
 
 def _el(
@@ -88,12 +130,27 @@ def curve_svg(
     total_steps: int,
     robot: Robot,
 ) -> str:
-    """The poster's `<svg>`: the measure's band and mean, stays-up bars (for a task
-    whose episodes can end early), a line per baseline the robot's page names one for,
-    and the emergence marker. `curve`:
-    training_curve.csv's rows; `baselines`: run.json's Aggregates by name
-    (docs/artifacts.md)."""
-    outcome, rows = robot.outcome, curve
+    """The poster: the measure's band and mean, stays-up bars (for a task whose
+    episodes can end early), a line per baseline the robot's page names one for, and
+    the emergence marker, drawn twice (WIDE and NARROW: the page shows the one its
+    column holds). `curve`: training_curve.csv's rows; `baselines`: run.json's
+    Aggregates by name (docs/artifacts.md)."""
+    args = (curve, baselines, emergence_step, total_steps, robot)
+    return wide_or_narrow(
+        _drawing(*args, WIDE), _drawing(*args, NARROW), narrowest_px(WIDE.width)
+    )
+
+
+def _drawing(
+    rows: list[dict],
+    baselines: dict,
+    emergence_step: int | None,
+    total_steps: int,
+    robot: Robot,
+    lay: Layout,
+) -> str:
+    """One drawing of the poster, laid out by `lay`."""
+    outcome = robot.outcome
     steps = [r["step"] for r in rows]
     mean = [r[f"{outcome.measure}_mean"] for r in rows]
     sd = [r[f"{outcome.measure}_sd"] or 0.0 for r in rows]
@@ -112,16 +169,21 @@ def curve_svg(
     )
     y_lo, y_hi = y_ticks[0], y_ticks[-1]
 
+    left, right = lay.left, lay.right
+    top = 22.0 + LINE * (len(lay.note) - 1)  # the measure's panel, under the note
+    bottom = top + PANEL_H
+    up_top = bottom + UP_GAP
+
     def x(step: float) -> float:
-        return LEFT + (RIGHT - LEFT) * step / x_max
+        return left + (right - left) * step / x_max
 
     def y(d: float) -> float:
-        return BOTTOM - (BOTTOM - TOP) * (d - y_lo) / (y_hi - y_lo)
+        return bottom - (bottom - top) * (d - y_lo) / (y_hi - y_lo)
 
     def y_up(frac: float) -> float:
-        return UP_BOTTOM - (UP_BOTTOM - UP_TOP) * frac
+        return up_top + UP_H * (1 - frac)
 
-    axis = UP_BOTTOM if outcome.terminates else BOTTOM  # the step axis's SVG y
+    axis = y_up(0) if outcome.terminates else bottom  # the step axis's SVG y
 
     k = max(r["episodes"] for r in rows)
     counts = sorted({r["episodes"] for r in rows})
@@ -131,27 +193,28 @@ def curve_svg(
     parts = [
         _el(
             "text",
-            f"mean over {starts} per evaluation{band}",
+            line.format(starts=starts, band=band),
             class_="axis-note",
-            x=LEFT,
-            y=12.0,
+            x=left,
+            y=12.0 + LINE * i,
         )
+        for i, line in enumerate(lay.note)
     ]
     for t in y_ticks:
         parts.append(
             _el(
                 "line",
                 class_="tc-grid",
-                x1=LEFT,
+                x1=left,
                 y1=y(t),
-                x2=RIGHT,
+                x2=right,
                 y2=y(t),
                 stroke_width="0.6",
                 paint=("grid", "stroke"),
             )
         )
-        parts.append(_label(LEFT - 6, y(t) + 4, f"{t:g}", "end"))
-    for t in (t for t in nice_ticks(0, x_max, 6) if t <= x_max):
+        parts.append(_label(left - 6, y(t) + 4, f"{t:g}", "end"))
+    for t in (t for t in nice_ticks(0, x_max, lay.step_ticks) if t <= x_max):
         parts.append(
             _el(
                 "line",
@@ -164,9 +227,9 @@ def curve_svg(
             )
         )
         parts.append(_label(x(t), axis + 16, f"{t:,.0f}", "middle"))
-    mid = n((TOP + BOTTOM) / 2)
+    mid = n((top + bottom) / 2)
     parts += [
-        _label((LEFT + RIGHT) / 2, axis + 34, "env steps", "middle"),
+        _label((left + right) / 2, axis + 34, "env steps", "middle"),
         _el(
             "text",
             f"{outcome.noun} ({outcome.unit})",
@@ -174,46 +237,52 @@ def curve_svg(
             text_anchor="middle",
             transform=f"translate(14 {mid}) rotate(-90)",
         ),
-        _el("line", x1=LEFT, y1=TOP, x2=LEFT, y2=BOTTOM, paint=("fg", "stroke")),
+        _el("line", x1=left, y1=top, x2=left, y2=bottom, paint=("fg", "stroke")),
     ]
+
+    def colour_of(baseline: str) -> str:
+        return "trot" if baseline == robot.page.scripted else "muted"
+
     for value, name, baseline in lines:
-        colour = "trot" if baseline == robot.page.scripted else "muted"
+        colour = colour_of(baseline)
         parts.append(
             _el(
                 "line",
                 class_="tc-baseline",
-                x1=LEFT,
+                x1=left,
                 y1=y(value),
-                x2=RIGHT,
+                x2=right,
                 y2=y(value),
                 stroke_width="1.2",
                 stroke_dasharray="4 3",
                 paint=(colour, "stroke"),
             )
         )
-        parts.append(_label(RIGHT + 4, y(value) + 4, name, paint=(colour, "fill")))
+        if lay.names_beside:
+            parts.append(_label(right + 4, y(value) + 4, name, paint=(colour, "fill")))
     if emergence_step is not None:
         ex = x(emergence_step)
-        left = emergence_step / x_max > 0.35  # the label goes where the plot is emptier
+        # the label goes where the plot is emptier
+        on_left = emergence_step / x_max > 0.35
         parts.append(
             _el(
                 "line",
                 class_="tc-emergence",
                 x1=ex,
-                y1=TOP,
+                y1=top,
                 x2=ex,
-                y2=BOTTOM,
+                y2=bottom,
                 stroke_dasharray="1 2",
                 paint=("fg", "stroke"),
             )
         )
         parts.append(
             _label(
-                ex + (-4 if left else 4),
-                TOP + 12,
+                ex + (-4 if on_left else 4),
+                top + 12,
                 f"{outcome.learned} (> {outcome.learned_above:g} {outcome.unit}) at "
                 f"step {emergence_step:,}",
-                "end" if left else "start",
+                "end" if on_left else "start",
             )
         )
 
@@ -244,10 +313,10 @@ def curve_svg(
     )
 
     if outcome.terminates:
-        parts += _stays_up_panel(rows, x, y_up)
+        parts += _stays_up_panel(rows, x, y_up, lay)
     else:  # no panel under the measure's: its step axis is drawn here instead
         parts.append(
-            _el("line", x1=LEFT, y1=axis, x2=RIGHT, y2=axis, paint=("fg", "stroke"))
+            _el("line", x1=left, y1=axis, x2=right, y2=axis, paint=("fg", "stroke"))
         )
 
     controls = []
@@ -272,12 +341,20 @@ def curve_svg(
     parts.append(f'<g class="tc-points">{"".join(controls)}</g>')
     title, desc = _describe(rows, lines, emergence_step, robot)
     # the plot's mapping, for curves the page draws over this one (player-yours.js)
-    mapping = {"x-max": x_max, "left": LEFT, "right": RIGHT, "top": TOP}
-    mapping.update({"bottom": BOTTOM, "y-lo": y_lo, "y-hi": y_hi})
+    mapping = {"x-max": x_max, "left": left, "right": right, "top": top}
+    mapping.update({"bottom": bottom, "y-lo": y_lo, "y-hi": y_hi})
+    height = axis + BELOW_AXIS
+    if not lay.names_beside:
+        entries = [(name, colour_of(baseline), "dash") for _, name, baseline in lines]
+        if outcome.terminates:
+            entries += [("stays up", "learned", "box"), ("falls", "fall", "box")]
+        legend, lines_used = _legend(entries, lay.left, height - 8, lay.width)
+        parts.append(legend)
+        height += LEGEND_LINE * lines_used
     return shell(
         "training-curve-svg",
-        WIDTH,
-        axis + BELOW_AXIS,
+        lay.width,
+        height,
         title,
         desc,
         "\n".join(parts) + "\n",
@@ -285,26 +362,70 @@ def curve_svg(
     )
 
 
-def _stays_up_panel(rows: list[dict], x, y_up) -> list[str]:
+def _legend(
+    entries: list[tuple[str, str, str]], x0: float, y0: float, width: float
+) -> tuple[str, int]:
+    """The narrow drawing's legend from SVG y `y0` down: per entry (name, site
+    colour, "dash" for a baseline's line or "box" for a bar's colour) a swatch and
+    its name, left to right, a new line where the next would pass `width`. The
+    legend's SVG and how many lines it took."""
+    out, x, line = [], x0, 1
+    for name, colour, swatch in entries:
+        room = 22 + CHAR_W * len(name)
+        if x > x0 and x + room > width:
+            x, line = x0, line + 1
+        y = y0 + LEGEND_LINE * line
+        if swatch == "dash":
+            out.append(
+                _el(
+                    "line",
+                    x1=x,
+                    y1=y - 4,
+                    x2=x + 16,
+                    y2=y - 4,
+                    stroke_width="1.2",
+                    stroke_dasharray="4 3",
+                    paint=(colour, "stroke"),
+                )
+            )
+        else:
+            out.append(
+                _el(
+                    "rect",
+                    x=x + 4,
+                    y=y - 10,
+                    width=8.0,
+                    height=10.0,
+                    paint=(colour, "fill"),
+                )
+            )
+        out.append(_label(x + 20, y, name, paint=(colour, "fill")))
+        x += room + 10
+    return f'<g class="tc-legend">{"".join(out)}</g>', line
+
+
+def _stays_up_panel(rows: list[dict], x, y_up, lay: Layout) -> list[str]:
     """The stays-up panel: per evaluation a bar, the share staying up below, falls
-    above; `x` maps a step and `y_up` a share to SVG."""
-    bar = min(12.0, 0.6 * (RIGHT - LEFT) / max(len(rows), 1))
+    above; `x` maps a step and `y_up` a share to SVG. Its colours are named right of
+    it (the narrow drawing names them in its legend)."""
+    bar = min(12.0, 0.6 * (lay.right - lay.left) / max(len(rows), 1))
+    top, bottom = y_up(1), y_up(0)
     parts = [
-        _label(LEFT - 6, UP_TOP + 4, "100%", "end"),
-        _label(LEFT - 6, UP_BOTTOM, "0", "end"),
+        _label(lay.left - 6, top + 4, "100%", "end"),
+        _label(lay.left - 6, bottom, "0", "end"),
         _el(
             "text",
             "stay up",
             class_="tick-label",
             text_anchor="middle",
-            transform=f"translate(14 {n((UP_TOP + UP_BOTTOM) / 2)}) rotate(-90)",
+            transform=f"translate(14 {n((top + bottom) / 2)}) rotate(-90)",
         ),
         _el(
             "line",
-            x1=LEFT,
-            y1=UP_BOTTOM,
-            x2=RIGHT,
-            y2=UP_BOTTOM,
+            x1=lay.left,
+            y1=bottom,
+            x2=lay.right,
+            y2=bottom,
             paint=("fg", "stroke"),
         ),
     ]
@@ -333,8 +454,10 @@ def _stays_up_panel(rows: list[dict], x, y_up) -> list[str]:
                 paint=("fall", "fill"),
             )
         )
-    parts.append(_label(RIGHT + 10, UP_TOP + 10, "falls", paint=("fall", "fill")))
-    parts.append(_label(RIGHT + 10, UP_BOTTOM, "stays up", paint=("learned", "fill")))
+    if lay.names_beside:
+        right = lay.right + 10
+        parts.append(_label(right, top + 10, "falls", paint=("fall", "fill")))
+        parts.append(_label(right, bottom, "stays up", paint=("learned", "fill")))
     return parts
 
 

@@ -8,19 +8,40 @@ dark), and `currentColor` as the fallback.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from html import escape
 
 from common.envs import Robot
 from common.formats import kinds
 from common.outcome import Outcome
 
-from .svg import attrs, n, shell
+from .svg import attrs, n, narrowest_px, shell, wide_or_narrow
 from .values import format_kind
 
 # -- baselines -------------------------------------------------------------------------
 
-ROW_H, BAR_H = 44.0, 16.0
-LABEL_W, BAR_W, NOTE_W = 78.0, 300.0, 250.0
+BAR_H = 16.0
+
+
+@dataclass(frozen=True)
+class BarsLayout:
+    """Where one drawing of the baselines poster puts a policy's row, in SVG units."""
+
+    bar_x: float
+    """SVG x where the bars' scale starts."""
+    bar_w: float
+    """SVG units the scale spans, from the lowest start to the highest."""
+    width: float
+    row_h: float
+    stacked: bool
+    """Name and mean on a line over the bar, the note under it (a phone's column);
+    else the name left of the bar, mean and note right of it."""
+
+
+WIDE_BARS = BarsLayout(bar_x=78.0, bar_w=300.0, width=628.0, row_h=44.0, stacked=False)
+NARROW_BARS = BarsLayout(bar_x=6.0, bar_w=308.0, width=320.0, row_h=64.0, stacked=True)
+BAR_TOP = 18.0
+"""SVG y of the first row, under the zero line's label."""
 
 
 def baselines_svg(
@@ -31,23 +52,59 @@ def baselines_svg(
     a dot on it (a fall drawn hollow), and beside it the mean return and how many starts
     stayed up: the spread is part of the result. A task that cannot end early
     (`Outcome.terminates` False) says nothing of falls or staying up: every start
-    would stay up."""
+    would stay up. Drawn twice, WIDE_BARS and NARROW_BARS: the page shows the one its
+    column holds."""
     outcome, measure = robot.outcome, robot.outcome.measure
     rows = [(b.name, baselines[b.name]) for b in robot.page.baselines]
     rows.append(("learned", final))
+    desc = "; ".join(
+        ", ".join(
+            [
+                f"{name}: mean {format_kind(outcome.kind, agg[measure]['mean'])}",
+                "mean return "
+                f"{format_kind(kinds.RETURN, agg['episode_return']['mean'])}",
+                *_stays_up(agg, outcome),
+            ]
+        )
+        for name, agg in rows
+    )
+    episodes = final["episodes"]
+    title = (
+        f"{outcome.noun.capitalize()} of each policy over {episodes} held-out "
+        f"{episode_seconds:g} s episodes"
+    )
+    desc = (
+        f"Bars of mean {outcome.noun} from {robot.page.bars_from}, one dot per "
+        f"held-out start{' (hollow: it fell)' if outcome.terminates else ''}. "
+        f"{desc}."
+    )
+
+    def drawing(lay: BarsLayout) -> str:
+        body, height = _bars(rows, robot, lay)
+        return shell("baselines-svg", lay.width, height, title, desc, body)
+
+    return wide_or_narrow(
+        drawing(WIDE_BARS), drawing(NARROW_BARS), narrowest_px(WIDE_BARS.width)
+    )
+
+
+def _bars(rows: list[tuple[str, dict]], robot: Robot, lay: BarsLayout):
+    """The rows of one drawing, and its height."""
+    outcome, measure = robot.outcome, robot.outcome.measure
     every = [s[measure] for _, agg in rows for s in agg["per_start"]]
     lo, hi = min(0.0, *every), max(0.0, *every)
     span = (hi - lo) or 1.0
-    x_of = lambda d: LABEL_W + (d - lo) / span * BAR_W  # noqa: E731
+    x_of = lambda d: lay.bar_x + (d - lo) / span * lay.bar_w  # noqa: E731
     zero = x_of(0.0)
-    top = 18.0
-    width, height = LABEL_W + BAR_W + NOTE_W, top + ROW_H * len(rows) + 8
+    height = BAR_TOP + lay.row_h * len(rows) + 8
     parts = [
-        f'<text class="axis-note" x="{n(zero)}" y="12" text-anchor="middle">'
+        f'<text class="axis-note" x="{n(zero)}" y="12" '
+        f'text-anchor="{"start" if lay.stacked else "middle"}">'
         f"0 {escape(outcome.unit)}</text>"
     ]
     for i, (name, agg) in enumerate(rows):
-        y = top + i * ROW_H
+        top = BAR_TOP + i * lay.row_h
+        y = top + 20 if lay.stacked else top  # the bar's top
         mean = agg[measure]["mean"]
         scripted = " bar-scripted" if name == robot.page.scripted else ""
         x0, x1 = sorted((zero, x_of(mean)))
@@ -62,47 +119,46 @@ def baselines_svg(
                 *_stays_up(agg, outcome),
             ]
         )
+        value = f"{escape(format_kind(outcome.kind, mean))} mean"
+        if lay.stacked:  # name and mean over the bar, the note under it
+            label = (
+                f'<text class="bar-label" x="0" y="{n(top + 13)}">{escape(name)}</text>'
+            )
+            said = (
+                f'<text class="bar-value" x="{n(lay.width - 2)}" y="{n(top + 13)}" '
+                f'text-anchor="end">{value}</text>'
+                f'<text class="bar-note" x="0" y="{n(y + BAR_H + 14)}">'
+                f"{escape(note)}</text>"
+            )
+            axis = (
+                f'<line class="axis" x1="{n(zero)}" y1="{n(y - 3)}" x2="{n(zero)}" '
+                f'y2="{n(y + BAR_H + 3)}" stroke="currentColor"/>'
+            )
+        else:  # the name left of the bar, mean and note right of it
+            label = (
+                f'<text class="bar-label" x="{n(lay.bar_x - 8)}" '
+                f'y="{n(y + BAR_H - 3)}" text-anchor="end">{escape(name)}</text>'
+            )
+            right = n(lay.bar_x + lay.bar_w + 10)
+            said = (
+                f'<text class="bar-value" x="{right}" y="{n(y + BAR_H - 3)}">'
+                f"{value}</text>"
+                f'<text class="bar-note" x="{right}" y="{n(y + BAR_H + 13)}">'
+                f"{escape(note)}</text>"
+            )
+            axis = ""
         parts.append(
-            f'<g class="bar-row bar-{name}" {attrs(data_policy=name)}>'
-            f'<text class="bar-label" x="{n(LABEL_W - 8)}" y="{n(y + BAR_H - 3)}" '
-            f'text-anchor="end">{escape(name)}</text>'
+            f'<g class="bar-row bar-{name}" {attrs(data_policy=name)}>{label}'
             f'<rect class="bar bar-{name}{scripted}" x="{n(x0)}" y="{n(y)}" '
             f'width="{n(max(x1 - x0, 1.0))}" height="{n(BAR_H)}" '
-            f'fill="currentColor"/>{dots}'
-            f'<text class="bar-value" x="{n(LABEL_W + BAR_W + 10)}" '
-            f'y="{n(y + BAR_H - 3)}">'
-            f"{escape(format_kind(outcome.kind, mean))} mean</text>"
-            f'<text class="bar-note" x="{n(LABEL_W + BAR_W + 10)}" '
-            f'y="{n(y + BAR_H + 13)}">'
-            f"{escape(note)}</text></g>"
+            f'fill="currentColor"/>{dots}{said}{axis}</g>'
         )
-    parts.append(
-        f'<line class="axis" x1="{n(zero)}" y1="16" x2="{n(zero)}" '
-        f'y2="{n(height - 6)}" stroke="currentColor"/>'
-    )
-    desc = "; ".join(
-        ", ".join(
-            [
-                f"{name}: mean {format_kind(outcome.kind, agg[measure]['mean'])}",
-                "mean return "
-                f"{format_kind(kinds.RETURN, agg['episode_return']['mean'])}",
-                *_stays_up(agg, outcome),
-            ]
+    if not lay.stacked:  # one zero line through every row
+        parts.append(
+            f'<line class="axis" x1="{n(zero)}" y1="16" x2="{n(zero)}" '
+            f'y2="{n(height - 6)}" stroke="currentColor"/>'
         )
-        for name, agg in rows
-    )
-    episodes = final["episodes"]
-    return shell(
-        "baselines-svg",
-        width,
-        height,
-        f"{outcome.noun.capitalize()} of each policy over {episodes} held-out "
-        f"{episode_seconds:g} s episodes",
-        f"Bars of mean {outcome.noun} from {robot.page.bars_from}, one dot per "
-        f"held-out start{' (hollow: it fell)' if outcome.terminates else ''}. "
-        f"{desc}.",
-        "\n".join(parts),
-    )
+    return "\n".join(parts), height
 
 
 def _stays_up(agg: dict, outcome: Outcome) -> list[str]:

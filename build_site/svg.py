@@ -54,7 +54,7 @@ def shell(
     unit, for a poster laid out for a phone."""
     sizes = []
     if smallest_text is not None:
-        sizes.append(f"min-width:{n(width * READABLE_PX / smallest_text)}px")
+        sizes.append(f"min-width:{n(narrowest_px(width, smallest_text))}px")
     if widest:
         sizes.append(f"max-width:{n(width * widest)}px")
     style = f'style="{";".join(sizes)}" ' if sizes else ""
@@ -70,6 +70,40 @@ def shell(
         f'<title id="{poster_id}-title">{escape(title)}</title>'
         f'<desc id="{poster_id}-desc">{escape(desc)}</desc>\n{body}</svg>'
     )
+
+
+def narrowest_px(width: float, smallest_text: float = SMALLEST_TEXT) -> float:
+    """The narrowest a poster `width` SVG units wide may render, in CSS px, for its
+    smallest text (`smallest_text` SVG units) to read at READABLE_PX."""
+    return width * READABLE_PX / smallest_text
+
+
+NARROW = "-narrow"
+"""The id suffix of a poster's drawing for a narrow column."""
+
+
+def wide_or_narrow(wide: str, narrow: str, wide_from_px: float) -> str:
+    """Two drawings of one poster, of which the page shows one: `wide` where its box
+    (the poster's figure, a CSS size container) is at least `wide_from_px` CSS px wide,
+    `narrow` (laid out again for a phone's column, its ids ending in NARROW) below that.
+    A CSS container query inside each SVG picks, so it works with JS off; the one not
+    shown is `display: none`, which screen readers skip too."""
+    wide_id = re.search(r'\bid="([^"]+)"', wide)[1]
+    narrow = suffix_ids(narrow, NARROW)
+    bp = n(wide_from_px)
+    rule = "<style>@container (width {} {}px){{#{}{{display:none}}}}</style>"
+    return (
+        _inside(wide, rule.format("<", bp, wide_id))
+        + "\n"
+        + _inside(narrow, rule.format(">=", bp, wide_id + NARROW))
+    )
+
+
+def _inside(svg: str, style: str) -> str:
+    """`style` as the first child of the `<svg>` element: the ids it names follow
+    suffix_ids, as everything inside the poster does."""
+    head = svg.index(">") + 1
+    return svg[:head] + style + svg[head:]
 
 
 def suffix_ids(svg: str, suffix: str) -> str:

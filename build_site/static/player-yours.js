@@ -346,16 +346,12 @@
     );
   };
   /* points: [{step, mean, sd, label, key?}]; a point with a key plays that policy. */
-  Overlay.prototype.draw = function (points, legend, onChoose) {
-    var self = this;
-    [
-      this.svg.querySelector(".tc-yours"),
-      this.svg.parentNode.querySelector(".tc-yours-legend"),
-    ].forEach(function (old) {
-      if (old) old.remove();
-    });
+  Overlay.prototype.draw = function (points, onChoose) {
+    var self = this,
+      old = this.svg.querySelector(".tc-yours");
+    if (old) old.remove();
     var g = svgEl("g", { class: "tc-yours" });
-    var clipId = "tc-yours-clip";
+    var clipId = this.svg.id + "-yours-clip"; // one per drawing of the curve
     var defs = svgEl("defs", {}),
       clip = svgEl("clipPath", { id: clipId });
     clip.appendChild(
@@ -406,22 +402,6 @@
         })
       );
     g.appendChild(plot);
-    var cut = points.length - shown.length;
-    // the label goes under the poster, where it cannot cover the reference's drawing
-    var caption = document.createElement("p");
-    caption.className = "tc-yours-legend";
-    caption.textContent =
-      legend +
-      (cut
-        ? " (" +
-          cut +
-          " evaluation" +
-          (cut > 1 ? "s" : "") +
-          " past step " +
-          fmtSteps(this.xMax) +
-          " not drawn)"
-        : "");
-    this.svg.parentNode.insertBefore(caption, this.svg.nextSibling);
     shown.forEach(function (p) {
       var cy = Math.max(self.top, Math.min(self.bottom, self.y(p.mean)));
       var point = svgEl("g", { class: "tc-yours-point" });
@@ -576,12 +556,39 @@
     return entry.file.text();
   };
 
+  /* The legend of the reader's curve, under the poster's drawings (where it cannot
+   * cover the reference's), saying how many evaluations lie past the plot's last step
+   * and were not drawn. */
+  function writeLegend(last, legend, points) {
+    var figure = last.parentNode,
+      old = figure.querySelector(".tc-yours-legend");
+    if (old) old.remove();
+    var xMax = Number(last.dataset.xMax),
+      cut = points.filter(function (p) {
+        return p.step > xMax;
+      }).length;
+    var caption = document.createElement("p");
+    caption.className = "tc-yours-legend";
+    caption.textContent =
+      legend +
+      (cut
+        ? " (" +
+          cut +
+          " evaluation" +
+          (cut > 1 ? "s" : "") +
+          " past step " +
+          fmtSteps(xMax) +
+          " not drawn)"
+        : "");
+    figure.insertBefore(caption, last.nextSibling);
+  }
+
   /* The run's curve over the reference's, its actors as points. */
   Yours.prototype.drawRun = function (found) {
     var self = this,
       rules = this.rules.run;
-    var svg = document.getElementById("training-curve-svg");
-    if (!svg)
+    var svgs = window.Z2RPlayer.curveDrawings();
+    if (!svgs.length)
       return Promise.reject(
         new Refusal("This page has no training curve to draw your run on.")
       );
@@ -631,12 +638,15 @@
         self.actors[point.key] = { actor: a, total: total };
       });
       var legend = "Dashed, with its band: your run, " + self.describeRun(record) + ".";
-      new Overlay(svg).draw(points, legend, function (key) {
-        var own = self.actors[key];
-        self.playActor(own.actor, own.total).catch(function (e) {
-          self.refuse(e);
+      svgs.forEach(function (svg) {
+        new Overlay(svg).draw(points, function (key) {
+          var own = self.actors[key];
+          self.playActor(own.actor, own.total).catch(function (e) {
+            self.refuse(e);
+          });
         });
       });
+      writeLegend(svgs[svgs.length - 1], legend, points);
       self.root.dataset.yoursCurve = String(points.length);
       self.say(
         "Your run (" +

@@ -37,6 +37,12 @@
   // The close-up window: at least ZOOM_MIN metres wide where the stage has the room,
   // never drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a
   // phone), and always the body's widest extent plus ZOOM_AIR metres each side.
+  // The close-up's gauge (Viewer.placeProgress), in CSS px: its inset from the window's
+  // edges, its readout's text size and the room left for it, the bar's thickness.
+  var GAUGE_PAD = 8,
+    GAUGE_TEXT = 13,
+    GAUGE_READOUT = 80,
+    GAUGE_BAR = 6;
   var ZOOM_MIN = 2.4,
     ZOOM_AIR = 0.25;
   // A robot that stays put: the window is the sweep of its whole episode, mirrored
@@ -305,9 +311,16 @@
     this.progress = svg.querySelector("#hero-progress");
     this.progressBase = baseTransform(this.progress);
     this.readout = svg.querySelector("#hero-distance");
-    // The bar spans start x to the final torso x in the poster; it grows from the start
-    // with travel.
+    // The bar grows from its left end with travel (placeProgress puts it in the window),
+    // over a track that shows how far the episode goes.
     this.progressAnchor = startSvgX(svg, this.map);
+    if (this.progress) {
+      this.track = this.progress.cloneNode(false);
+      this.track.removeAttribute("id");
+      this.track.removeAttribute("style");
+      this.track.setAttribute("class", "progress-track");
+      this.progress.parentNode.insertBefore(this.track, this.progress);
+    }
     // the poster's moments
     this.ghosts = svg.querySelectorAll(".hero-ghost, .frame-label");
     this.gait = new GaitStrip(
@@ -420,6 +433,41 @@
       })
       .join(" ");
     this.svg.setAttribute("viewBox", this.zoomViewBox);
+    this.placeProgress(box);
+  };
+  /* The progress bar and the measure's readout as the close-up's own gauge: along the
+   * window's bottom edge whatever the camera does (the poster draws them under the
+   * whole walk, mostly outside the window), each at a fixed CSS size: a track the
+   * window wide but for the readout's room, filled by draw() as the episode goes. */
+  Viewer.prototype.placeProgress = function (box) {
+    var r = this.svg.getBoundingClientRect();
+    if (!r.width || !r.height || (!this.progress && !this.readout)) return;
+    // SVG units per CSS px: the window is fitted whole into the stage (its height is
+    // capped so that the controls fit on the screen too)
+    var u = Math.max(box[2] / r.width, box[3] / r.height),
+      left = box[0] + GAUGE_PAD * u,
+      base = box[1] + box[3] - GAUGE_PAD * u; // the readout's baseline
+    if (this.readout && !this.progress) {
+      // a robot with no distance: the poster's line of its measure is the recorded
+      // episode's summary, which the readouts under the drawing count up live
+      this.readout.style.display = "none";
+    } else if (this.readout) {
+      this.readout.setAttribute("x", left.toFixed(2));
+      this.readout.setAttribute("y", base.toFixed(2));
+      this.readout.style.fontSize = (GAUGE_TEXT * u).toFixed(2) + "px";
+    }
+    if (!this.progress) return;
+    var x = left + (this.readout ? GAUGE_READOUT * u : 0),
+      w = Math.max(box[0] + box[2] - GAUGE_PAD * u - x, 0),
+      h = GAUGE_BAR * u,
+      y = base - GAUGE_TEXT * u * 0.35 - h / 2; // level with the readout's middle
+    var bar = { x: x.toFixed(2), y: y.toFixed(2), width: w.toFixed(2), height: h.toFixed(2) };
+    bar.rx = (h / 2).toFixed(2);
+    for (var k in bar) {
+      this.progress.setAttribute(k, bar[k]);
+      if (this.track) this.track.setAttribute(k, bar[k]);
+    }
+    this.progressAnchor = x;
   };
   /* Ghosts belong to the filmstrip poster, which only a page without JS shows: the
      player draws every frame, the first too, in the close-up window. */
@@ -575,6 +623,16 @@
     this.cursor.setAttribute("x2", cx);
   };
 
+  /* The training-curve poster's drawings (build_site/curve.py draws it wide and for a
+   * phone's column, svg.py suffixes the narrow one's ids; the page shows one). */
+  function curveDrawings() {
+    return ["training-curve-svg", "training-curve-svg-narrow"]
+      .map(function (id) {
+        return document.getElementById(id);
+      })
+      .filter(Boolean);
+  }
+
   // -- the training curve's points: each chooses the policy the player shows
   // ---------------
   /* The curve poster (build_site/curve.py) marks each evaluation as
@@ -688,10 +746,12 @@
     var policyLine = root.querySelector(".z2r-policy");
     if (policyLine) show(policyLine, Object.keys(this.snapshots).length > 0);
     this.bind();
-    var curve =
-      Object.keys(this.snapshots).length &&
-      document.getElementById("training-curve-svg");
-    this.chooser = curve ? new CurveChooser(this, curve) : null;
+    // both drawings of the curve (wide and narrow: the page shows one) choose
+    this.choosers = Object.keys(this.snapshots).length
+      ? curveDrawings().map(function (svg) {
+          return new CurveChooser(self, svg);
+        })
+      : [];
     this.showPolicy();
     this.show(this.source.frame(0));
     if (!prefersReducedMotion()) this.play();
@@ -925,7 +985,9 @@
     var toFinal = this.$("final");
     if (toFinal) show(toFinal, key !== "final" && !own);
     this.root.dataset.policy = own ? key : String(step);
-    if (this.chooser) this.chooser.mark(key);
+    this.choosers.forEach(function (c) {
+      c.mark(key);
+    });
   };
 
   /* Shows the recorded episode of policy `key` (a training snapshot's is fetched now,
@@ -973,7 +1035,9 @@
             self.readouts.policy.textContent +
             "."
         );
-        if (self.chooser) self.chooser.mark(self.policyKey);
+        self.choosers.forEach(function (c) {
+          c.mark(self.policyKey);
+        });
       }
     );
   };
@@ -1203,7 +1267,12 @@
 
   // each page's players, for the browser tests and benchmarks; the loaders for player-
   // runtimes.js
-  window.Z2RPlayer = { players: [], loadScript: loadScript, loadData: loadData };
+  window.Z2RPlayer = {
+    players: [],
+    loadScript: loadScript,
+    loadData: loadData,
+    curveDrawings: curveDrawings,
+  };
   function init() {
     document.querySelectorAll(".z2r-player").forEach(function (root) {
       try {

@@ -332,7 +332,7 @@ def check_fresh(
 
 # -- the poster ------------------------------------------------------------------------
 
-CELL_W, CELL_H = 80.0, 44.0
+CELL_W, CELL_H = 72.0, 44.0
 ROW_LABEL_W, TOP_H, PANEL_GAP, LEGEND_H = 56.0, 58.0, 22.0, 100.0
 MIN_OPACITY, MAX_OPACITY = 0.06, 0.72
 """The shade of a cell where no start stays up (faint, so it still reads as a cell) and

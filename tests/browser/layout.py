@@ -182,3 +182,75 @@ GEOM_AT = f"""(ids) => {{
 }}"""  # noqa: E501
 """Per frame of the recorded episode, where the drawn points of each geom of `ids`
 are (a line's two ends, a circle's centre), in CSS px."""
+
+FIGURES_FIT = """() => [...document.querySelectorAll(
+    'figure.poster, .z2r-player, .z2r-stage, .z2r-gait-poster, .z2r-snapshots-poster')]
+  .filter(el => el.clientWidth && el.scrollWidth > el.clientWidth + 1)
+  .map(el => `${el.className.split(' ')[0]}${el.id ? '#' + el.id : ''}: ` +
+    `${el.scrollWidth} px of drawing in a ${el.clientWidth}-px box`)"""
+"""Every figure (a poster, the player and each of its drawings) whose drawing is wider
+than its box: a figure redraws for a narrow column, it never scrolls sideways (unlike
+OVERFLOW, a scroller by design does not excuse it)."""
+
+CODE_FITS = """() => [...document.querySelectorAll('.chapter-body pre')]
+  .filter(el => !el.closest('.log') && el.scrollWidth > el.clientWidth + 1)
+  .map(el => `code "${el.textContent.trim().slice(0, 40)}": ` +
+    `${el.scrollWidth} px of text in a ${el.clientWidth}-px box`)"""
+"""Code wider than its box on a wide screen, where code takes the room beside the prose
+(a log is the run's output verbatim, and scrolls)."""
+
+PLAYER_SPAN = """() => {
+  const root = document.querySelector('.z2r-player');
+  root.scrollIntoView({block: 'start'});
+  const drawing = root.querySelector('.z2r-stage svg').getBoundingClientRect();
+  const parts = [...root.querySelectorAll('.z2r-controls, .z2r-readouts')]
+    .map(el => el.getBoundingClientRect());
+  return {top: drawing.top, bottom: Math.max(drawing.bottom, ...parts.map(r => r.bottom)),
+    drawing: [drawing.width, drawing.height], viewport: innerHeight};
+}"""  # noqa: E501
+"""The player scrolled to the top of the window: where its drawing starts, and where the
+lowest of the drawing, the transport and the readouts ends, in CSS px."""
+
+CAPTIONS_STAY = """() => [...document.querySelectorAll('.table-wrap')]
+  .filter(wrap => wrap.scrollWidth > wrap.clientWidth + 1)
+  .map(wrap => {
+    wrap.scrollLeft = wrap.scrollWidth;  // to its far end, as a reader swipes
+    const box = wrap.getBoundingClientRect();
+    const c = wrap.querySelector('caption').getBoundingClientRect();
+    const out = c.left < box.left - 1 || c.right > box.right + 1 ?
+      `${wrap.getAttribute('aria-labelledby')}: scrolled to its end, the caption spans ` +
+      `${Math.round(c.left - box.left)} to ${Math.round(c.right - box.left)} px ` +
+      `of a ${Math.round(box.width)}-px scroller` : null;
+    wrap.scrollLeft = 0;
+    return out;
+  }).filter(Boolean)"""  # noqa: E501
+"""Each table that scrolls sideways, scrolled to its far end: its caption must still be
+wholly in view (a caption that scrolls away with its table leaves a reader with numbers
+and no heading)."""
+
+GAUGE = """() => {
+  const svg = document.querySelector('.z2r-stage svg'), box = svg.getBoundingClientRect();
+  const scrub = document.querySelector('.z2r-player [data-act="scrub"]'), out = [];
+  const drawn = el => getComputedStyle(el).display === 'none' ? null : el.getBoundingClientRect();
+  const seen = r => Math.max(0, Math.min(r.right, box.right) - Math.max(r.left, box.left));
+  const at = i => { scrub.value = String(i); scrub.dispatchEvent(new Event('input'));
+    const bar = svg.querySelector('#hero-progress'), text = svg.querySelector('#hero-distance');
+    return {bar: bar && drawn(bar), text: text && drawn(text)}; };
+  const first = at(0), last = at(Number(scrub.max));
+  for (const [name, r] of [['progress bar', last.bar], ['distance readout', last.text]]) {
+    if (r && r.width && (r.left < box.left - 0.5 || r.right > box.right + 0.5 ||
+              r.top < box.top - 0.5 || r.bottom > box.bottom + 0.5))
+      out.push(`the close-up's ${name} at (${Math.round(r.left - box.left)}, ` +
+        `${Math.round(r.top - box.top)})-(${Math.round(r.right - box.left)}, ` +
+        `${Math.round(r.bottom - box.top)}) is outside its ${Math.round(box.width)}x` +
+        `${Math.round(box.height)} window`);
+  }
+  if (last.bar && seen(last.bar) < seen(first.bar) + 20)
+    out.push(`the close-up's progress bar does not move: ${seen(first.bar).toFixed(1)} ` +
+      `px of it in view at the first step, ${seen(last.bar).toFixed(1)} px at the last`);
+  return {bar: !!last.bar, problems: out};
+}"""  # noqa: E501
+"""The close-up's gauge, for a robot that travels: scrubbed to the episode's first and
+last step, the part of the progress bar in view grows by more than 20 px and, with the
+distance readout, is drawn inside the window at the last (for a robot with no distance
+the gauge is absent, and so is any problem)."""

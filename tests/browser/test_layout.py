@@ -1,7 +1,12 @@
-"""The real chapters and the front page as a reader sees them, at 1280, 768 and 390 px,
-light and dark: nothing wider than its box unless it scrolls by design, no sideways page
-scroll, every SVG text at least 11 CSS px with AA contrast, the whole robot in the
-viewer on every frame of the hero episode, and no console error (the new_page fixture).
+"""The real chapters (every one course.yaml lists) and the front page as a reader sees
+them, at 1280, 768, 390 and 360 px, light and dark: nothing wider than its box unless it
+scrolls by design, no figure that scrolls sideways at all (posters redraw for a narrow
+column), no sideways page scroll, every SVG text at least 11 CSS px with AA contrast,
+table captions that stay in view while their table scrolls, code that fits its box on
+a wide screen, the whole robot in the viewer on every frame of the hero episode, the
+close-up's gauge in its window and moving, the player with its controls on one screen
+(a laptop's window and a phone's), a curve point that loads its snapshot at every
+width, and no console error (the new_page fixture).
 
 Each width and scheme leaves a full-page screenshot of every page in one folder of this
 run (its path is printed at the end of the run), for a person to look at.
@@ -12,6 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 from test_build_real_chapter import _ready as real_course_ready
 from test_build_support import REPO_ROOT
 
@@ -27,11 +33,19 @@ pytestmark = [
     ),
 ]
 
-CHAPTERS = {"ch2.2": "ch2.2_sac/index.html", "ch2.5": "ch2.5_walk/index.html"}
+CHAPTERS = {
+    ch: f"{ch}/index.html"
+    for ch in yaml.safe_load((REPO_ROOT / "course.yaml").read_text())["chapters"]
+}
+"""Every chapter of the course, in reading order: each has a player (`::: player`)."""
 PAGES = {"front": "index.html", **CHAPTERS}
-WIDTHS = (1280, 768, 390)
+WIDTHS = (1280, 768, 390, 360)
 WIDE = 1280
-"""From this width on, every table fits its column without a scroller."""
+"""From this width on, every table fits its column without a scroller, and so does
+every code block."""
+SCREENS = ((1280, 720), (390, 740))
+"""A laptop's browser window and a phone's, width by height in CSS px: the player and
+its controls fit either."""
 
 
 @pytest.fixture(scope="module")
@@ -49,9 +63,9 @@ def screenshots(tmp_path_factory, pytestconfig) -> Path:
     return folder
 
 
-def _open(new_page, url: str, width: int, scheme: str):
+def _open(new_page, url: str, width: int, scheme: str, height: int = 900):
     page, _ = new_page(
-        viewport={"width": width, "height": 900},
+        viewport={"width": width, "height": height},
         color_scheme=scheme,
         reduced_motion="reduce",  # no autoplay: every run sees the same frame
     )
@@ -72,8 +86,11 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
         )
         where = f"{name} at {width} px, {scheme}"
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
-        if width >= WIDE:  # a scroller is for a phone: here every table fits
+        found += [f"{where}: {p}" for p in page.evaluate(layout.FIGURES_FIT)]
+        found += [f"{where}: {p}" for p in page.evaluate(layout.CAPTIONS_STAY)]
+        if width >= WIDE:  # a scroller is for a phone: here every table and code fits
             found += [f"{where}: {p}" for p in page.evaluate(layout.TABLES_FIT)]
+            found += [f"{where}: {p}" for p in page.evaluate(layout.CODE_FITS)]
         text = page.evaluate(
             layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
         )
@@ -98,9 +115,64 @@ def test_the_whole_robot_stays_in_view_on_every_frame(
     )
 
 
+@pytest.mark.parametrize("screen", SCREENS, ids=lambda s: f"{s[0]}x{s[1]}")
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_the_player_and_its_controls_fit_one_screen(
+    new_page, real_site, screenshots, chapter, screen
+):
+    """Scrolled into view, the drawing, the transport and the readouts are all on the
+    screen at once (the pendulum's square close-up was once taller than a laptop's
+    window by itself)."""
+    width, height = screen
+    page = _open(
+        new_page, (real_site / CHAPTERS[chapter]).as_uri(), width, "light", height
+    )
+    page.wait_for_selector(".z2r-player.z2r-js")
+    span = page.evaluate(layout.PLAYER_SPAN)
+    page.screenshot(path=str(screenshots / f"player-{chapter}-{width}x{height}.png"))
+    assert min(span["drawing"]) > 100, span  # a drawing, not a sliver
+    assert span["top"] >= -0.5 and span["bottom"] <= span["viewport"] + 0.5, span
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_close_ups_gauge_moves_inside_its_window(new_page, real_site, width):
+    """For each chapter whose robot travels, the progress bar and the distance
+    readout sit in the close-up's window and the bar fills as the episode goes."""
+    found, bars = [], 0
+    for chapter, rel in CHAPTERS.items():
+        page = _open(new_page, (real_site / rel).as_uri(), width, "light")
+        page.wait_for_selector(".z2r-player.z2r-js")
+        seen = page.evaluate(layout.GAUGE)
+        bars += seen["bar"]
+        found += [f"{chapter} at {width} px: {p}" for p in seen["problems"]]
+    assert bars, "no chapter's close-up has a progress bar to check"
+    assert not found, "\n".join(found)
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_a_curve_point_loads_its_snapshot_at_every_width(
+    new_page, real_site, chapter, width
+):
+    """The training curve drawn for this width (wide or narrow) is the one whose
+    points choose: clicking its first snapshot's point plays that snapshot."""
+    page = _open(new_page, (real_site / CHAPTERS[chapter]).as_uri(), width, "light")
+    page.wait_for_selector(".z2r-player.z2r-js")
+    points = page.locator('.tc-point[role="radio"]:visible')
+    assert points.count() > 1, "the curve shown has no choosable points"
+    step = points.first.get_attribute("data-step")
+    points.first.click()
+    page.wait_for_function(
+        "(step) => { const r = document.querySelector('.z2r-player');"
+        " return r.dataset.policy === step && r.dataset.policyState === 'ready'; }",
+        arg=step,
+        timeout=30_000,
+    )
+
+
 def test_the_whole_robot_stays_in_view_live(new_page, real_site):
     """The same framing in Live: the actor on MuJoCo in the page, shoved once."""
-    page = _open(new_page, (real_site / CHAPTERS["ch2.5"]).as_uri(), 390, "light")
+    page = _open(new_page, (real_site / CHAPTERS["ch2.5_walk"]).as_uri(), 390, "light")
     page.wait_for_selector(".z2r-player.z2r-js")
     page.click('[data-act="live"]')
     page.wait_for_function(
