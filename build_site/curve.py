@@ -259,7 +259,7 @@ def _drawing(
             )
         )
         if lay.names_beside:
-            parts.append(_label(right + 4, y(value) + 4, name, paint=(colour, "fill")))
+            parts.append(_label(right + 12, y(value) + 4, name, paint=(colour, "fill")))
     if emergence_step is not None:
         ex = x(emergence_step)
         # the label goes where the plot is emptier

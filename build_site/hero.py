@@ -29,6 +29,7 @@ that stays put it reads the hero episode's measure, and there is no bar).
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from html import escape
 from pathlib import Path
@@ -38,7 +39,7 @@ import numpy as np
 from common.envs import Robot, robot_for_spec
 from common.formats import kinds
 
-from .svg import attrs, n, shell
+from .svg import attrs, n, narrowest_px, shell, wide_or_narrow
 from .values import format_kind
 
 SCALE = 200.0
@@ -179,14 +180,17 @@ def _draw_body(
     """One pose of the body, far-side (+y) geoms first so the near side is on top.
 
     `compact` (the snapshots poster, hundreds of poses): the near side only, which a
-    side-on view shows whole, and line widths left to the poster's style."""
+    side-on view shows whole, and line widths left to the poster's style. Near and far
+    are either side of the pose's own middle, not of the world's y = 0: a body that
+    has drifted sideways still has both."""
+    ys = [g["pos"][1] for g in geoms]
+    middle = sum(ys) / len(ys)
+    far = [y > middle + 0.25 * (max(ys) - min(ys)) + 1e-9 for y in ys]
     order = sorted(range(len(geoms)), key=lambda i: -geoms[i]["pos"][1])
     if compact:
-        order = [i for i in order if geoms[i]["pos"][1] <= 1e-9]
-    return "".join(
-        _draw_geom(geoms[i], m, with_ids, geoms[i]["pos"][1] > 1e-9, not compact)
-        for i in order
-    )
+        order = [i for i in order if not far[i]]
+    drawn = (_draw_geom(geoms[i], m, with_ids, far[i], not compact) for i in order)
+    return "".join(drawn)
 
 
 def _extent(poses) -> tuple[float, float, float]:
@@ -477,10 +481,15 @@ def _readout(m: _Map, floor: float, x_lo: float, text: str) -> str:
 
 SNAPSHOT_TIMES = 4
 """How many fixed times of each episode a snapshot row draws (evenly spaced)."""
-ROW_LABEL_W = 150.0
+ROW_LABEL_W = 130.0
 """SVG units left of the drawings for a row's step and held-out mean distance."""
 SNAPSHOT_W = 560.0
 """SVG units the widest row's drawing spans."""
+NARROW_SNAPSHOT_W = 320.0
+"""The same for a phone's column, where a row's words go over its drawing."""
+NOTE_CHAR_W = 6.2
+"""A generous width of one character of the note's 11-px text, in SVG units, for
+breaking it into lines that fit the drawing (the font is the reader's)."""
 
 
 @dataclass
@@ -505,8 +514,7 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
     data = mujoco.MjData(model)
     spec = rows[0].rollout["spec"]
     robot = robot_for_spec(spec)
-    outcome, travel = robot.outcome, robot.page.travel
-    value = lambda v: format_kind(outcome.kind, v)  # noqa: E731
+    travel = robot.page.travel
     times = moments(spec["episode_steps"], SNAPSHOT_TIMES)
     drawn = []
     for row in rows:
@@ -523,23 +531,53 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
             list(zip([t for t, _ in poses], side_by_side([g for _, g in poses], width)))
             for poses in drawn
         ]
+    args = (rows, drawn, model, robot, times)
+    return wide_or_narrow(
+        _snapshots_drawing(*args, SNAPSHOT_W, False),
+        _snapshots_drawing(*args, NARROW_SNAPSHOT_W, True),
+        narrowest_px(ROW_LABEL_W + SNAPSHOT_W),
+    )
+
+
+def _snapshots_drawing(
+    rows: list[SnapshotRow],
+    drawn: list,
+    model,
+    robot,
+    times: list[int],
+    span: float,
+    stacked: bool,
+) -> str:
+    """One drawing of the snapshots poster, its rows' drawings `span` SVG units wide:
+    a row's words left of its drawing, or (`stacked`, a phone's column) in one line
+    over it, under a note broken into lines that fit."""
+    outcome = robot.outcome
+    value = lambda v: format_kind(outcome.kind, v)  # noqa: E731
+    spec = rows[0].rollout["spec"]
     x_min, x_max, z_max = _extent([g for poses in drawn for _, g in poses])
     x_lo, z_top = x_min - MARGIN, z_max + MARGIN
-    scale = min(SCALE / 2, SNAPSHOT_W / (x_max + MARGIN - x_lo))
+    scale = min(SCALE / 2, span / (x_max + MARGIN - x_lo))
     m = _Map(x_lo, z_top, scale)
     floor = ground_z(model)
-    row_h = (z_top - floor + 0.04) * scale + 14
+    words_h = 18.0 if stacked else 0.0  # a stacked row's line of words
+    label_w = 0.0 if stacked else ROW_LABEL_W
+    row_h = (z_top - floor + 0.04) * scale + 14 + words_h
     period = spec["control_period"]
     listed = ", ".join(f"{t * period:g}" for t in times)
-    parts = [
-        geom_style("snapshots-svg", robot, line_widths(drawn[0][0][1], m)),
-        f'<text class="axis-note" x="0" y="12" font-size="11">Each row: the body at '
-        f"{listed} s of its held-out episode from the hero start (first solid), near "
-        "legs, one x scale for all rows.</text>",
+    note = (
+        f"Each row: the body at {listed} s of its held-out episode from the hero "
+        "start (first solid), near legs, one x scale for all rows."
+    )
+    lines = textwrap.wrap(note, int((label_w + span) / NOTE_CHAR_W))
+    head = 24.0 + 14 * (len(lines) - 1)
+    parts = [geom_style("snapshots-svg", robot, line_widths(drawn[0][0][1], m))] + [
+        f'<text class="axis-note" x="0" y="{n(12 + 14 * i)}" font-size="11">'
+        f"{escape(line)}</text>"
+        for i, line in enumerate(lines)
     ]
     ghost = ' opacity="0.45"'
     for k, (row, poses) in enumerate(zip(rows, drawn)):
-        ground = m.y(floor)
+        ground = m.y(floor) + words_h
         bodies = "".join(
             f'<g class="snapshot-moment" data-time="{t}"{ghost if i else ""}>'
             f"{_draw_body(geoms, m, False, compact=True)}</g>"
@@ -552,21 +590,32 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
             else f"hero start {value(summary[outcome.measure])}"
         )
         mean = escape(value(row.measure_mean))
+        if stacked:
+            words = (
+                f'<text x="0" y="13"><tspan class="snapshot-step" font-size="13" '
+                f'font-weight="600">step {row.step:,}</tspan>'
+                f'<tspan class="snapshot-distance" font-size="12"> · {mean} mean'
+                f'</tspan><tspan class="tick-label" font-size="11"> · {escape(end)}'
+                "</tspan></text>"
+            )
+        else:
+            words = (
+                f'<text class="snapshot-step" x="0" y="{n(ground - 26)}" '
+                f'font-size="13" font-weight="600">step {row.step:,}</text>'
+                f'<text class="snapshot-distance" x="0" y="{n(ground - 10)}" '
+                f'font-size="12">{mean} mean</text>'
+                f'<text class="tick-label" x="0" y="{n(ground + 6)}" font-size="11">'
+                f"{escape(end)}</text>"
+            )
         parts.append(
             f'<g class="snapshot-row" data-step="{row.step}" '
-            f'transform="translate(0 {n(24 + k * row_h)})">'
-            f'<text class="snapshot-step" x="0" y="{n(ground - 26)}" font-size="13" '
-            f'font-weight="600">step {row.step:,}</text>'
-            f'<text class="snapshot-distance" x="0" y="{n(ground - 10)}" '
-            f'font-size="12">{mean} mean</text>'
-            f'<text class="tick-label" x="0" y="{n(ground + 6)}" font-size="11">'
-            f"{escape(end)}</text>"
-            f'<g transform="translate({n(ROW_LABEL_W)} 0)">'
-            f'<line class="ground" x1="0" y1="{n(ground)}" x2="{n(SNAPSHOT_W)}" '
-            f'y2="{n(ground)}" style="stroke: var(--z2r-grid, currentColor)"/>'
+            f'transform="translate(0 {n(head + k * row_h)})">{words}'
+            f'<g transform="translate({n(label_w)} {n(words_h)})">'
+            f'<line class="ground" x1="0" y1="{n(m.y(floor))}" x2="{n(span)}" '
+            f'y2="{n(m.y(floor))}" style="stroke: var(--z2r-grid, currentColor)"/>'
             f"{bodies}</g></g>"
         )
-    height = 24 + len(rows) * row_h
+    height = head + len(rows) * row_h
     first, last = rows[0], rows[-1]
     each = "; ".join(
         f"step {r.step:,}, held-out mean {value(r.measure_mean)}" for r in rows
@@ -577,7 +626,7 @@ def snapshots_svg(rows: list[SnapshotRow], mjcf_path: Path) -> str:
     )
     return shell(
         "snapshots-svg",
-        ROW_LABEL_W + SNAPSHOT_W,
+        label_w + span,
         height,
         f"The {robot.page.skill} taking shape: the policy at each evaluation, side-on",
         desc,

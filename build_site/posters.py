@@ -171,6 +171,10 @@ def _stays_up(agg: dict, outcome: Outcome) -> list[str]:
 # -- gait phases -----------------------------------------------------------------------
 
 GAIT_LABEL_W, GAIT_W, GAIT_ROW_H, GAIT_GAP = 34.0, 600.0, 14.0, 6.0
+NARROW_GAIT_W = 270.0
+"""The strip's width in the drawing for a phone's column."""
+GAIT_RIGHT = 14.0
+"""SVG units right of the strip, for half its last tick's label."""
 
 
 def stance_runs(contacts: list[bool]) -> list[tuple[int, int]]:
@@ -189,9 +193,22 @@ def gait_svg(
     foot_contact: list[list[bool]], feet: list[str], control_period: float
 ) -> str:
     """One row per foot over the hero episode: stance (foot down) filled, swing left
-    empty."""
+    empty. Drawn twice, GAIT_W and NARROW_GAIT_W wide: the page shows the one its
+    column holds."""
+    args = (foot_contact, feet, control_period)
+    return wide_or_narrow(
+        _gait_drawing(*args, GAIT_W),
+        _gait_drawing(*args, NARROW_GAIT_W),
+        narrowest_px(GAIT_LABEL_W + GAIT_W + GAIT_RIGHT),
+    )
+
+
+def _gait_drawing(
+    foot_contact: list[list[bool]], feet: list[str], control_period: float, span: float
+) -> str:
+    """One drawing of the gait poster, its strip `span` SVG units wide."""
     steps = len(foot_contact)
-    w = GAIT_W / steps
+    w = span / steps
     top, parts, shares = 4.0, [], []
     for row, foot in enumerate(feet):
         y = top + row * (GAIT_ROW_H + GAIT_GAP)
@@ -211,7 +228,7 @@ def gait_svg(
             f'<text class="gait-label" x="{n(GAIT_LABEL_W - 6)}" '
             f'y="{n(y + GAIT_ROW_H - 3)}" '
             f'text-anchor="end">{escape(foot)}</text>'
-            f'<rect class="swing" x="{n(GAIT_LABEL_W)}" y="{n(y)}" width="{n(GAIT_W)}" '
+            f'<rect class="swing" x="{n(GAIT_LABEL_W)}" y="{n(y)}" width="{n(span)}" '
             f'height="{n(GAIT_ROW_H)}" '
             f'fill="none" stroke="currentColor"/>{rects}</g>'
         )
@@ -239,7 +256,7 @@ def gait_svg(
     )
     return shell(
         "gait-svg",
-        GAIT_LABEL_W + GAIT_W + 8,
+        GAIT_LABEL_W + span + GAIT_RIGHT,
         height,
         title,
         desc,
