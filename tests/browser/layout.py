@@ -183,14 +183,22 @@ GEOM_AT = f"""(ids) => {{
 """Per frame of the recorded episode, where the drawn points of each geom of `ids`
 are (a line's two ends, a circle's centre), in CSS px."""
 
-FIGURES_FIT = """() => [...document.querySelectorAll(
-    'figure.poster, .z2r-player, .z2r-stage, .z2r-gait-poster, .z2r-snapshots-poster')]
+FIGURES = (
+    "figure.poster, .z2r-player, .z2r-stage, .z2r-gait-poster, .z2r-snapshots-poster"
+)
+"""A poster's figure, the player and each of the player's drawings."""
+POSTERS_WITHOUT_JS = "figure.poster, .z2r-gait-poster, .z2r-snapshots-poster"
+"""What a page without JS shows of them that is redrawn for a narrow column: all but
+the player's stage, whose filmstrip (the whole walk side-on, frame 0 of the player)
+scrolls sideways on a phone."""
+
+FIGURES_FIT = """(selector) => [...document.querySelectorAll(selector)]
   .filter(el => el.clientWidth && el.scrollWidth > el.clientWidth + 1)
   .map(el => `${el.className.split(' ')[0]}${el.id ? '#' + el.id : ''}: ` +
     `${el.scrollWidth} px of drawing in a ${el.clientWidth}-px box`)"""
-"""Every figure (a poster, the player and each of its drawings) whose drawing is wider
-than its box: a figure redraws for a narrow column, it never scrolls sideways (unlike
-OVERFLOW, a scroller by design does not excuse it)."""
+"""Every figure of `selector` (FIGURES, say) whose drawing is wider than its box: a
+figure redraws for a narrow column, it never scrolls sideways (unlike OVERFLOW, a
+scroller by design does not excuse it)."""
 
 CODE_FITS = """() => [...document.querySelectorAll('.chapter-body pre')]
   .filter(el => !el.closest('.log') && el.scrollWidth > el.clientWidth + 1)

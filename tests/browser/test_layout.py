@@ -86,7 +86,8 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
         )
         where = f"{name} at {width} px, {scheme}"
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
-        found += [f"{where}: {p}" for p in page.evaluate(layout.FIGURES_FIT)]
+        fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
+        found += [f"{where}: {p}" for p in fit]
         found += [f"{where}: {p}" for p in page.evaluate(layout.CAPTIONS_STAY)]
         if width >= WIDE:  # a scroller is for a phone: here every table and code fits
             found += [f"{where}: {p}" for p in page.evaluate(layout.TABLES_FIT)]
@@ -96,6 +97,30 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
         )
         if name in CHAPTERS:  # the front page's thumbnails have no text
             assert text["checked"] > 20, (where, text)
+        found += [f"{where}: {p}" for p in text["problems"]]
+    assert not found, f"{len(found)} problems:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_posters_fit_and_read_with_js_off(new_page, real_site, screenshots, width):
+    """Without JS a page shows the posters themselves (no player): each is the drawing
+    its column holds (a CSS container query picks), with readable text."""
+    found = []
+    for chapter, rel in CHAPTERS.items():
+        page, _ = new_page(
+            viewport={"width": width, "height": 900}, java_script_enabled=False
+        )
+        page.goto((real_site / rel).as_uri(), wait_until="load")
+        page.screenshot(
+            path=str(screenshots / f"{chapter}-{width}-no-js.png"), full_page=True
+        )
+        where = f"{chapter} at {width} px without JS"
+        fit = page.evaluate(layout.FIGURES_FIT, layout.POSTERS_WITHOUT_JS)
+        found += [f"{where}: {p}" for p in fit]
+        text = page.evaluate(
+            layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
+        )
+        assert text["checked"] > 20, (where, text)
         found += [f"{where}: {p}" for p in text["problems"]]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 

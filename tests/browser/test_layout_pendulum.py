@@ -1,8 +1,9 @@
 """The pendulum chapter (tests/test_build_pendulum_chapter.py's course, from tiny real
-sac.py runs) and its front page as a reader sees them, at 1280, 768 and 390 px, light
-and dark: the layout test's checks (nothing wider than its box unless it scrolls by
-design, every table fits at 1280 px, every SVG text at least 11 CSS px with AA
-contrast) and no console error, on posters drawn from the pendulum's page data.
+sac.py runs) and its front page as a reader sees them, at 1280, 768, 390 and 360 px,
+light and dark: the layout test's checks (nothing wider than its box unless it scrolls
+by design, no poster that scrolls sideways, captions that stay in view, every table
+fits at 1280 px, every SVG text at least 11 CSS px with AA contrast) and no console
+error, on posters drawn from the pendulum's page data.
 
 The player's close-up of a robot that stays put, on that course and on one over
 chapter 2.2's committed run (a swing-up to both sides and a balance): the camera holds
@@ -58,6 +59,9 @@ def test_the_pendulum_pages_read_at_every_width(
         )
         where = f"pendulum {name} at {width} px, {scheme}"
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
+        fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
+        found += [f"{where}: {p}" for p in fit]
+        found += [f"{where}: {p}" for p in page.evaluate(layout.CAPTIONS_STAY)]
         if width >= WIDE:
             found += [f"{where}: {p}" for p in page.evaluate(layout.TABLES_FIT)]
         text = page.evaluate(
