@@ -90,12 +90,12 @@ def wide_or_narrow(wide: str, narrow: str, wide_from_px: float) -> str:
     shown is `display: none`, which screen readers skip too."""
     wide_id = re.search(r'\bid="([^"]+)"', wide)[1]
     narrow = suffix_ids(narrow, NARROW)
-    bp = n(wide_from_px)
-    rule = "<style>@container (width {} {}px){{#{}{{display:none}}}}</style>"
+    # min-/max-width, not `width < …`: inside inline SVG a `<` would open a tag
+    rule = "<style>@container ({}-width: {}px){{#{}{{display:none}}}}</style>"
     return (
-        _inside(wide, rule.format("<", bp, wide_id))
+        _inside(wide, rule.format("max", n(wide_from_px - 0.01), wide_id))
         + "\n"
-        + _inside(narrow, rule.format(">=", bp, wide_id + NARROW))
+        + _inside(narrow, rule.format("min", n(wide_from_px), wide_id + NARROW))
     )
 
 

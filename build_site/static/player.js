@@ -34,15 +34,15 @@
   var SVGNS = "http://www.w3.org/2000/svg";
   // live play never runs more than this per animation frame
   var MAX_STEPS_PER_FRAME = 16;
-  // The close-up window: at least ZOOM_MIN metres wide where the stage has the room,
-  // never drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a
-  // phone), and always the body's widest extent plus ZOOM_AIR metres each side.
   // The close-up's gauge (Viewer.placeProgress), in CSS px: its inset from the window's
   // edges, its readout's text size and the room left for it, the bar's thickness.
   var GAUGE_PAD = 8,
     GAUGE_TEXT = 13,
     GAUGE_READOUT = 80,
     GAUGE_BAR = 6;
+  // The close-up window: at least ZOOM_MIN metres wide where the stage has the room,
+  // never drawn below 1 CSS px per SVG unit (so the poster's text keeps its size on a
+  // phone), and always the body's widest extent plus ZOOM_AIR metres each side.
   var ZOOM_MIN = 2.4,
     ZOOM_AIR = 0.25;
   // A robot that stays put: the window is the sweep of its whole episode, mirrored
@@ -461,8 +461,13 @@
       w = Math.max(box[0] + box[2] - GAUGE_PAD * u - x, 0),
       h = GAUGE_BAR * u,
       y = base - GAUGE_TEXT * u * 0.35 - h / 2; // level with the readout's middle
-    var bar = { x: x.toFixed(2), y: y.toFixed(2), width: w.toFixed(2), height: h.toFixed(2) };
-    bar.rx = (h / 2).toFixed(2);
+    var bar = {
+      x: x.toFixed(2),
+      y: y.toFixed(2),
+      width: w.toFixed(2),
+      height: h.toFixed(2),
+      rx: (h / 2).toFixed(2),
+    };
     for (var k in bar) {
       this.progress.setAttribute(k, bar[k]);
       if (this.track) this.track.setAttribute(k, bar[k]);
