@@ -83,19 +83,24 @@ NARROW = "-narrow"
 
 
 def wide_or_narrow(wide: str, narrow: str, wide_from_px: float) -> str:
-    """Two drawings of one poster, of which the page shows one: `wide` where its box
-    (the poster's figure, a CSS size container) is at least `wide_from_px` CSS px wide,
-    `narrow` (laid out again for a phone's column, its ids ending in NARROW) below that.
+    """Two drawings of one poster, of which the page shows one: `wide` where their box
+    (the element around them, made a CSS size container) is at least `wide_from_px`
+    CSS px wide, `narrow` (laid out again for a phone's column, its ids ending in
+    NARROW) below that.
     A CSS container query inside each SVG picks, so it works with JS off; the one not
     shown is `display: none`, which screen readers skip too."""
     wide_id = re.search(r'\bid="([^"]+)"', wide)[1]
     narrow = suffix_ids(narrow, NARROW)
-    # min-/max-width, not `width < …`: inside inline SVG a `<` would open a tag
-    rule = "<style>@container ({}-width: {}px){{#{}{{display:none}}}}</style>"
+    # the box the two share is the container, whatever page they are on; min-/max-width,
+    # not `width < …`: inside inline SVG a `<` would open a tag
+    box = f":has(> #{wide_id}){{container-type:inline-size}}"
+    rule = "@container ({}-width: {}px){{#{}{{display:none}}}}"
+    hide_wide = rule.format("max", n(wide_from_px - 0.01), wide_id)
+    hide_narrow = rule.format("min", n(wide_from_px), wide_id + NARROW)
     return (
-        _inside(wide, rule.format("max", n(wide_from_px - 0.01), wide_id))
+        _inside(wide, f"<style>{box}{hide_wide}</style>")
         + "\n"
-        + _inside(narrow, rule.format("min", n(wide_from_px), wide_id + NARROW))
+        + _inside(narrow, f"<style>{hide_narrow}</style>")
     )
 
 

@@ -217,9 +217,9 @@ def test_with_js_off_the_snapshots_poster_shows_a_row_per_evaluation(
     run, snaps = run_of(artifacts)
     page, _ = new_page(java_script_enabled=False)
     page.goto(url_of(SNAP))
-    poster = page.locator(".z2r-snapshots-poster svg")
-    assert poster.is_visible()
-    rows = page.locator(".z2r-snapshots-poster .snapshot-row")
+    poster = page.locator(".z2r-snapshots-poster svg:visible")  # wide or narrow
+    assert poster.count() == 1
+    rows = poster.locator(".snapshot-row")
     assert [rows.nth(i).get_attribute("data-step") for i in range(rows.count())] == (
         [str(s["step"]) for s in snaps] + [str(run["total_steps"])]
     )

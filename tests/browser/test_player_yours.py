@@ -20,6 +20,8 @@ from .test_player import LIVE_TIMEOUT_MS, open_player
 pytestmark = pytest.mark.browser
 
 PLAYER = "document.querySelector('.z2r-player')"
+WIDE_CURVE, NARROW_CURVE = "#training-curve-svg", "#training-curve-svg-narrow"
+"""The curve poster's two drawings (at the tests' 1280 px the page shows the wide)."""
 
 
 @pytest.fixture(scope="module")
@@ -214,21 +216,23 @@ def test_your_run_folder_draws_its_curve_and_its_snapshots_play(
     assert f"seed {reader_run.READER_SEED}, --blind_velocity --total_steps 15000" in (
         legend
     )
-    assert page.locator(".tc-yours-mean").count() == 1
-    assert page.locator(".tc-yours-band").count() == 1
+    # drawn over both drawings of the curve (wide and narrow: the page shows one)
+    assert page.locator(f"{WIDE_CURVE} .tc-yours-mean").count() == 1
+    assert page.locator(f"{NARROW_CURVE} .tc-yours-mean").count() == 1
+    assert page.locator(f"{WIDE_CURVE} .tc-yours-band").count() == 1
     rows = reader_run.curve_rows()
     xs = page.eval_on_selector(
-        ".tc-yours-mean", "el => el.getAttribute('points').split(' ')"
+        f"{WIDE_CURVE} .tc-yours-mean", "el => el.getAttribute('points').split(' ')"
     )
     assert len(xs) == len(rows)
     # the same mapping as the reference's poster: a reference point's own circle
     first = reference["snapshots"][0]["step"]
     cx_ref = float(page.get_attribute(f'.tc-point[data-step="{first}"] .tc-dot', "cx"))
     assert float(xs[0].split(",")[0]) == pytest.approx(cx_ref, abs=0.01)
-    choosable = page.locator(".tc-yours-choosable")
+    choosable = page.locator(f"{WIDE_CURVE} .tc-yours-choosable")
     assert choosable.count() == len(reader_run.READER_STEPS)
     # keyboard: focus the snapshot at 10,000 steps and press Enter
-    point = page.locator('.tc-yours-choosable[data-key="yours-10000"]')
+    point = page.locator(f'{WIDE_CURVE} .tc-yours-choosable[data-key="yours-10000"]')
     point.focus()
     page.keyboard.press("Enter")
     wait_live(page, "yours-10000")
@@ -252,11 +256,12 @@ def test_a_curve_alone_or_a_record_alone_is_drawn_as_far_as_it_goes(
     assert wait_yours(page, "drawn", "refused") == "drawn"
     assert "seed and flags unknown" in page.inner_text(".tc-yours-legend")
     assert page.locator(".tc-yours-choosable").count() == 0
-    assert page.locator(".tc-yours-dot").count() == len(reader_run.READER_STEPS)
+    dots = page.locator(f"{WIDE_CURVE} .tc-yours-dot")
+    assert dots.count() == len(reader_run.READER_STEPS)
     page.evaluate(f"() => {{ delete {PLAYER}.dataset.yoursState; }}")
     page.set_input_files('[data-act="yours-files"]', str(files["run"] / "run.json"))
     assert wait_yours(page, "drawn", "refused") == "drawn"
     assert "only its final evaluation" in page.inner_text(".z2r-yours-status")
     assert f"seed {reader_run.READER_SEED}," in page.inner_text(".tc-yours-legend")
-    assert page.locator(".tc-yours-dot").count() == 1  # the curve before it is gone
+    assert dots.count() == 1  # the curve before it is gone
     assert page.locator(".tc-yours-legend").count() == 1
