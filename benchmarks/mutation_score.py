@@ -5,6 +5,7 @@ measured by mutmut (pyproject.toml's `mutation` extra), not run by CI: it is slo
     python benchmarks/mutation_score.py                   # every target below
     python benchmarks/mutation_score.py claims stats      # some of them
     python benchmarks/mutation_score.py --minutes 20 --children 1 --survivors
+    python benchmarks/mutation_score.py --learner         # the learner and run plumbing
 
 mutmut rewrites each function of a module into many copies, each with one small change
 (`<` for `<=`, `and` for `or`, a constant off by one, a dropped argument...), and runs
@@ -17,11 +18,22 @@ common/envs/quadruped/ (whose sha256 the training artifacts pin) stays as it is.
 target's mutants are checked against a small, fast selection of tests (TARGETS) so a
 run fits the shared machine; `--minutes` caps each target, and mutants not reached by
 then are reported as not checked rather than counted.
+
+`--learner` scores what a reader of the SAC chapters is taught and what a run rests on
+(LEARNER_TARGETS): the shown `model`, `replay` and `update` regions of one copy of the
+learner (the build checks the other copies are the same bytes), and the run's plumbing.
+A region target mutates only the functions and classes inside those regions. Every
+survivor must have a class in benchmarks/mutation_survivors.toml (equivalent, or a
+speed- or message-only change, with one line on why); one without is printed as
+UNCLASSIFIED, which means a test is missing or the file is out of date. Run it after
+any change to a shown learner region (docs/authoring.md).
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import fnmatch
 import json
 import os
 import shutil
@@ -64,6 +76,25 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     ),
 }
 
+LEARNER_TARGETS: dict[str, tuple[str, tuple[str, ...], list[str]]] = {
+    # name: (path to mutate, the regions of it to mutate (all: ()), the tests)
+    "learner": (
+        "chapters/ch2.2_sac/sac.py",
+        ("model", "replay", "update"),
+        ["tests/test_learner_contracts.py"],
+    ),
+    "run_folder": ("common/run_folder.py", (), ["tests/test_common_plumbing.py"]),
+    "checkpoint": ("common/checkpoint.py", (), ["tests/test_common_plumbing.py"]),
+    "onnx_export": ("common/onnx_export.py", (), ["tests/test_onnx_export.py"]),
+    "training_run": ("common/training_run.py", (), ["tests/test_training_run.py"]),
+}
+"""The env and train regions of each chapter's program are not here yet: they are
+being reshaped (one program shape for every chapter); they join once that settles."""
+
+SURVIVORS = REPO / "benchmarks" / "mutation_survivors.toml"
+"""Each known survivor of --learner by its mutmut name: its class and why."""
+SURVIVOR_CLASSES = ("equivalent", "speed-only", "message-only")
+
 KILLED = {"killed", "timeout", "caught by type check", "segfault"}
 """mutmut's outcomes that mean the tests noticed the change (a mutant that hangs or
 crashes the test run is caught too)."""
@@ -88,6 +119,41 @@ def copy_tree(dest: Path) -> None:
     vendor = REPO / ".cache" / "vendor"  # the browser runtimes some builder tests read
     if vendor.is_dir():
         shutil.copytree(vendor, dest / ".cache" / "vendor", symlinks=True)
+
+
+def module_of(path: str) -> str:
+    """The dotted name mutmut gives the file at `path` (chapters/ch2.2_sac/sac.py ->
+    chapters.ch2.2_sac.sac); tests must load a script under this name for its
+    mutants to be reached."""
+    return path.removesuffix(".py").replace("/", ".")
+
+
+def region_patterns(path: str, names: tuple[str, ...]) -> list[str]:
+    """mutmut name patterns for every function and method defined inside the regions
+    `names` of `path`: the only mutants a region target runs and counts."""
+    from build_site.regions import parse_regions
+    from common.diagnostics import Diagnostics
+
+    file, diags = REPO / path, Diagnostics(REPO)
+    text = file.read_text()
+    found = parse_regions(text, file, file.name, diags)
+    if diags.failed():
+        raise SystemExit(diags.report())
+    spans = []
+    for name in names:
+        region = found.get(f"{file.name}#{name}")
+        if region is None:
+            raise SystemExit(f"{path}: error[region-missing]: no region {name!r}")
+        spans.append((region.first_line, region.last_line))
+    module, patterns = module_of(path), []
+    for node in ast.parse(text).body:
+        if not any(a <= node.lineno <= b for a, b in spans):
+            continue
+        if isinstance(node, ast.FunctionDef):
+            patterns.append(f"{module}.x_{node.name}__mutmut_*")
+        elif isinstance(node, ast.ClassDef):
+            patterns.append(f"{module}.xǁ{node.name}ǁ*")
+    return patterns
 
 
 def configure(project: Path, target: str, tests: list[str]) -> None:
@@ -127,8 +193,19 @@ def outcomes(project: Path, mutmut: str) -> dict[str, str]:
     return found
 
 
-def measure(name: str, minutes: float, children: int, show: bool) -> dict:
-    target, tests = TARGETS[name]
+def measure(
+    name: str,
+    target: str,
+    regions: tuple[str, ...],
+    tests: list[str],
+    *,
+    minutes: float,
+    children: int,
+    show: bool,
+) -> dict:
+    """Mutate `target` (only inside `regions`, when named) in a throwaway copy of the
+    tree and check each mutant against `tests`: the counts, and each survivor."""
+    patterns = region_patterns(target, regions) if regions else []
     mutmut = str(Path(sys.executable).with_name("mutmut"))
     with tempfile.TemporaryDirectory(prefix=f"mutation-{name}-") as tmp:
         project = Path(tmp)
@@ -138,17 +215,29 @@ def measure(name: str, minutes: float, children: int, show: bool) -> dict:
         try:
             with log.open("w") as f:
                 subprocess.run(
-                    [mutmut, "run", "--max-children", str(children)],
+                    [mutmut, "run", "--max-children", str(children), *patterns],
                     cwd=project,
                     stdout=f,
                     stderr=subprocess.STDOUT,
                     timeout=60 * minutes,
-                    env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"},
+                    env={
+                        **os.environ,
+                        "PYTHONDONTWRITEBYTECODE": "1",
+                        # one torch thread per mutant: the machine is shared, and
+                        # the learner's networks are too small to gain from more
+                        "OMP_NUM_THREADS": "1",
+                    },
                 )
             capped = False
         except subprocess.TimeoutExpired:
             capped = True
         found = outcomes(project, mutmut)
+        if patterns:
+            found = {
+                k: v
+                for k, v in found.items()
+                if any(fnmatch.fnmatchcase(k, p) for p in patterns)
+            }
         if not capped and not any(v != "not checked" for v in found.values()):
             tail = log.read_text(errors="replace")[-3000:]
             raise SystemExit(f"{name}: mutmut checked no mutant; its log ends:\n{tail}")
@@ -165,6 +254,7 @@ def measure(name: str, minutes: float, children: int, show: bool) -> dict:
     checked = sum(n for status, n in counts.items() if status != "not checked")
     return {
         "target": target,
+        "regions": list(regions),
         "tests": tests,
         "mutants": len(found),
         "checked": checked,
@@ -186,30 +276,88 @@ def function_of(mutant: str) -> str:
     return f"{module}.{name}"
 
 
+def survivor_classes() -> dict[str, dict]:
+    """benchmarks/mutation_survivors.toml: {mutant name: {class, why}}, each checked."""
+    table = tomllib.loads(SURVIVORS.read_text())
+    for mutant, entry in table.items():
+        if entry.get("class") not in SURVIVOR_CLASSES or not entry.get("why"):
+            raise SystemExit(
+                f"{SURVIVORS.relative_to(REPO)}: error[survivor-class]: {mutant} needs "
+                f"class (one of {', '.join(SURVIVOR_CLASSES)}) and why"
+            )
+    return table
+
+
+def report(name: str, r: dict, classes: dict[str, dict] | None) -> None:
+    """One target's line, what no selected test reaches, and each survivor (with its
+    class, when `classes` is given)."""
+    score = r["killed"] / r["checked"] if r["checked"] else float("nan")
+    note = " (capped: not all checked)" if r["capped"] else ""
+    where = r["target"] + (f"#{','.join(r['regions'])}" if r["regions"] else "")
+    print(
+        f"{name:12} {where:42} killed {r['killed']}/{r['checked']} checked "
+        f"= {score:.0%} of {r['mutants']} mutants{note}; {r['outcomes']}",
+        flush=True,
+    )
+    for function, n in sorted(Counter(map(function_of, r["untested"])).items()):
+        print(f"  no selected test reaches {function} ({n} mutants)")
+    for k in r["survivors"]:
+        if classes is None:
+            print(f"  survived: {k}")
+        elif k in classes:
+            print(f"  survived: {k}  [{classes[k]['class']}: {classes[k]['why']}]")
+        else:
+            print(
+                f"  survived: {k}  [UNCLASSIFIED: add a test, or a class to "
+                f"{SURVIVORS.relative_to(REPO)}]"
+            )
+        if k in r["diffs"]:
+            print("    " + r["diffs"][k].strip().replace("\n", "\n    "))
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("targets", nargs="*", choices=list(TARGETS), default=[])
+    names = [*TARGETS, *LEARNER_TARGETS]
+    p.add_argument("targets", nargs="*", help=f"some of: {', '.join(names)}")
+    p.add_argument(
+        "--learner",
+        action="store_true",
+        help="the shown learner and the run plumbing (LEARNER_TARGETS), with classes",
+    )
     p.add_argument("--minutes", type=float, default=15.0, help="cap per target")
     p.add_argument("--children", type=int, default=1, help="mutants run at once")
     p.add_argument("--survivors", action="store_true", help="print each survivor")
     p.add_argument("--json", help="also write the results to this file")
     args = p.parse_args(argv)
+    unknown = [t for t in args.targets if t not in names]
+    if unknown:  # (argparse's choices refuse an empty list for nargs="*")
+        p.error(f"unknown target {', '.join(unknown)}: choose from {', '.join(names)}")
+    chosen = args.targets or (list(LEARNER_TARGETS) if args.learner else list(TARGETS))
+    scored = args.learner or set(chosen) & set(LEARNER_TARGETS)
+    classes = survivor_classes() if scored else None
     results = {}
-    for name in args.targets or TARGETS:
-        r = results[name] = measure(name, args.minutes, args.children, args.survivors)
-        score = r["killed"] / r["checked"] if r["checked"] else float("nan")
-        note = " (capped: not all checked)" if r["capped"] else ""
-        print(
-            f"{name:8} {r['target']:24} killed {r['killed']}/{r['checked']} checked "
-            f"= {score:.0%} of {r['mutants']} mutants{note}; {r['outcomes']}",
-            flush=True,
+    for name in chosen:
+        if name in LEARNER_TARGETS:
+            target, regions, tests = LEARNER_TARGETS[name]
+        else:
+            (target, tests), regions = TARGETS[name], ()
+        r = results[name] = measure(
+            name,
+            target,
+            regions,
+            tests,
+            minutes=args.minutes,
+            children=args.children,
+            show=args.survivors,
         )
-        for function, n in sorted(Counter(map(function_of, r["untested"])).items()):
-            print(f"  no selected test reaches {function} ({n} mutants)")
-        for k in r["survivors"]:
-            print(f"  survived: {k}")
-            if k in r["diffs"]:
-                print("    " + r["diffs"][k].strip().replace("\n", "\n    "))
+        report(name, r, classes)
+    if classes is not None:
+        survivors = {k for r in results.values() for k in r["survivors"]}
+        print(f"{len(survivors - set(classes))} unclassified survivors")
+        scored = {module_of(r["target"]) for r in results.values() if not r["capped"]}
+        for k in sorted(set(classes) - survivors):  # killed now, or renumbered
+            if any(k.startswith(f"{m}.") for m in scored):
+                print(f"  {SURVIVORS.relative_to(REPO)}: {k} no longer survives")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
     return 0

@@ -1,0 +1,172 @@
+"""common/onnx_export.py on its own: the deterministic actor it builds computes
+tanh(mean(obs * mask)) in float64 from float32 copies of the weights, and the file it
+writes is what docs/artifacts.md says (opset 17, float32 initializers, a batch of any
+size, the metadata plus the mask), or nothing at all when onnxruntime disagrees with
+the torch policy. Small real networks, real onnx and onnxruntime."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import onnx
+import onnxruntime as ort
+import pytest
+import torch
+import torch.nn as nn
+
+from common.formats import actor_onnx
+from common.onnx_export import TOLERANCE, DeterministicMLP, export_actor
+
+OBS_DIM, ACT_DIM, HIDDEN = 6, 2, 8
+MASK = np.array([1.0, 1.0, 0.0, 1.0, 0.0, 1.0])
+
+
+def small_actor(seed: int = 0) -> nn.Sequential:
+    """An actor's network: two hidden ReLU layers, a mean and a log-std per action."""
+    torch.manual_seed(seed)
+    return nn.Sequential(
+        nn.Linear(OBS_DIM, HIDDEN),
+        nn.ReLU(),
+        nn.Linear(HIDDEN, HIDDEN),
+        nn.ReLU(),
+        nn.Linear(HIDDEN, 2 * ACT_DIM),
+    )
+
+
+def layers_of(net: nn.Sequential) -> list[nn.Linear]:
+    return [m for m in net if isinstance(m, nn.Linear)]
+
+
+def by_hand(net: nn.Sequential, obs: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """tanh of the mean half of the last layer, in float64 numpy, hidden layers ReLU."""
+    x = obs.astype(np.float64) * mask
+    *hidden, last = layers_of(net)
+    for layer in hidden:
+        w, b = (t.detach().double().numpy() for t in (layer.weight, layer.bias))
+        x = np.maximum(x @ w.T + b, 0.0)
+    w, b = (t.detach().double().numpy() for t in (last.weight, last.bias))
+    return np.tanh(x @ w[:ACT_DIM].T + b[:ACT_DIM])
+
+
+def observations(n: int, seed: int = 1) -> np.ndarray:
+    return np.random.default_rng(seed).normal(size=(n, OBS_DIM)).astype(np.float32)
+
+
+def test_the_deterministic_actor_is_tanh_of_the_masked_mean_in_float64():
+    net = small_actor()
+    module = DeterministicMLP(layers_of(net), ACT_DIM, MASK)
+    obs = observations(64)
+    got = module(torch.from_numpy(obs))
+    assert got.dtype == torch.float32 and got.shape == (64, ACT_DIM)
+    np.testing.assert_allclose(
+        got.numpy(), by_hand(net, obs, MASK).astype(np.float32), rtol=0, atol=1e-7
+    )
+    hidden_only = obs.copy()
+    hidden_only[:, MASK == 0.0] += 5.0  # what the mask hides never reaches the actor
+    assert torch.equal(module(torch.from_numpy(hidden_only)), got)
+
+
+def test_the_deterministic_actor_keeps_float32_copies_of_the_weights():
+    net = small_actor()
+    module = DeterministicMLP(layers_of(net), ACT_DIM, MASK)
+    obs = torch.from_numpy(observations(8))
+    before = module(obs)
+    with torch.no_grad():
+        for layer in layers_of(net):
+            layer.weight.add_(1.0)
+    assert torch.equal(module(obs), before)  # copies, not the training weights
+    buffers = dict(module.named_buffers())
+    assert all(t.dtype == torch.float32 for t in buffers.values())
+    assert buffers["obs_mask"].tolist() == MASK.tolist()
+
+
+def export(tmp_path, act=None, metadata=None, check_obs=None):
+    net = small_actor()
+    module = DeterministicMLP(layers_of(net), ACT_DIM, MASK)
+    path = tmp_path / actor_onnx.FILE
+    obs = observations(20) if check_obs is None else check_obs
+    export_actor(
+        module,
+        path,
+        metadata or {"producer": "a test", "step": "7"},
+        obs,
+        act=act or module,
+    )
+    return path, module
+
+
+def test_the_file_runs_in_onnxruntime_on_any_batch_as_the_torch_actor_does(tmp_path):
+    path, module = export(tmp_path)
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    (inp,), (out,) = session.get_inputs(), session.get_outputs()
+    assert (inp.name, out.name) == (actor_onnx.INPUT, actor_onnx.OUTPUT)
+    for n in (1, 5, 33):
+        obs = observations(n, seed=n)
+        (got,) = session.run(None, {actor_onnx.INPUT: obs})
+        want = module(torch.from_numpy(obs)).numpy()
+        assert got.shape == (n, ACT_DIM)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-7)
+
+
+def test_the_file_declares_a_batch_of_any_size_by_the_envs_widths(tmp_path):
+    """docs/artifacts.md: input float32 [batch, obs_dim], output float32 [batch,
+    act_dim], where batch is symbolic."""
+    path, _ = export(tmp_path)
+    graph = onnx.load(str(path)).graph
+    for (value,), width in ((graph.input, OBS_DIM), (graph.output, ACT_DIM)):
+        tensor = value.type.tensor_type
+        batch, last = tensor.shape.dim
+        assert tensor.elem_type == onnx.TensorProto.FLOAT
+        assert batch.dim_param and not batch.HasField("dim_value")
+        assert last.dim_value == width
+
+
+def test_the_file_is_opset_17_with_float32_weights_cast_inside(tmp_path):
+    path, _ = export(tmp_path)
+    model = onnx.load(str(path))
+    assert [
+        op.version for op in model.opset_import if op.domain in ("", "ai.onnx")
+    ] == [17]
+    weights = [t for t in model.graph.initializer if len(t.dims) == 2]
+    assert len(weights) == 3  # the three layers' weights, as the trained float32 ones
+    assert all(t.data_type == onnx.TensorProto.FLOAT for t in model.graph.initializer)
+    assert any(node.op_type == "Cast" for node in model.graph.node)
+
+
+def test_the_file_carries_the_metadata_and_the_mask(tmp_path):
+    path, _ = export(tmp_path, metadata={"producer": "a test", "step": "7"})
+    meta = {p.key: p.value for p in onnx.load(str(path)).metadata_props}
+    assert meta == {
+        "producer": "a test",
+        "step": "7",
+        "obs_mask": json.dumps(MASK.tolist()),
+    }
+
+
+@pytest.mark.parametrize(
+    "off_by, written", [(TOLERANCE / 4, True), (TOLERANCE * 4, False)]
+)
+def test_an_export_that_disagrees_with_the_torch_policy_writes_nothing(
+    tmp_path, off_by, written
+):
+    """The check compares onnxruntime with `act`, the policy as trained: within
+    TOLERANCE the file is written, beyond it a one-line error and no file."""
+    module = DeterministicMLP(layers_of(small_actor()), ACT_DIM, MASK)
+
+    def act(x):
+        return module(x) + off_by
+
+    if written:
+        path, _ = export(tmp_path, act=act)
+        assert path.is_file()
+        return
+    with pytest.raises(RuntimeError) as refused:
+        export(tmp_path, act=act)
+    message = str(refused.value)
+    assert (
+        "\n" not in message and "ONNX export disagrees with the torch actor" in message
+    )
+    assert f"on 20 observations; {tmp_path / actor_onnx.FILE} not written" in message
+    assert not (tmp_path / actor_onnx.FILE).exists()
+    assert list(tmp_path.iterdir()) == []

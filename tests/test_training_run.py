@@ -1,0 +1,453 @@
+"""A training run's plumbing (common/training_run.py) held to its public contract, on
+chapter 2.2's real pendulum, learner and measures: a loop of a few random steps (no
+gradient step, no training) through every call a chapter's loop makes, then the pieces
+one by one. What is checked is what the docstrings promise: the held-out starts, the
+snapshots and the record that vouches for them, Ctrl-C and a resume that continues bit
+for bit, a resume that refuses other flags, and what a checkpoint keeps of each part."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import os
+import re
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+import torch
+from sac_helpers import load_sac
+
+from common import checkpoint
+from common.envs import robot_for_dir
+from common.envs.pendulum import PendulumEnv
+from common.formats import actor_onnx, run_record
+from common.training_run import (
+    RESUME_MAY_CHANGE,
+    Interrupted,
+    RunError,
+    TrainingRun,
+    check_observations,
+    command_line,
+    curve_row,
+    describe,
+    emergence_line,
+    eval_line,
+    first_start,
+    load_state,
+    state_of,
+    stays_up,
+    write_csv,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+TOTAL, EVERY = 6, 3
+"""Six env steps, an evaluation (and snapshot) at step 3, the final one at 6."""
+
+
+@pytest.fixture(scope="module")
+def sac():
+    return load_sac()
+
+
+def config(sac, out: Path, **changes):
+    tiny = {
+        "total_steps": TOTAL,
+        "learning_starts": TOTAL - 1,
+        "eval_every": EVERY,
+        "eval_episodes": 2,
+        "final_eval_episodes": 3,
+        "hidden_dim": 8,
+        "batch_size": 4,
+        "device": "cpu",
+    }
+    return sac.Config(**{**tiny, "out": str(out), **changes})
+
+
+def parts(sac, cfg):
+    """A chapter's parts, as its loop tracks them, seeded by the config."""
+    torch.manual_seed(cfg.seed)
+    learner = sac.Learner(
+        sac.OBS_DIM, sac.ACT_DIM, cfg.hidden_dim, cfg.lr, cfg.alpha, True, "cpu"
+    )
+    buffer = sac.ReplayBuffer(TOTAL, sac.OBS_DIM, sac.ACT_DIM, "cpu", cfg.seed)
+    env, rng = PendulumEnv(), np.random.default_rng(cfg.seed)
+    return {"learner": learner, "buffer": buffer, "env": env, "rng": rng}
+
+
+def loop(sac, cfg, stop_at: int | None = None):
+    """A chapter's loop, minus the learning: random actions stored, an evaluation every
+    EVERY steps, Ctrl-C (a real SIGINT to this process) after step `stop_at`."""
+    program = Path(sac.__file__)
+    with TrainingRun(cfg, program, REPO, sac.measures(cfg), "a test's header") as run:
+        tracked = parts(sac, cfg)
+        run.track(**tracked)
+        env, rng, buffer = tracked["env"], tracked["rng"], tracked["buffer"]
+        obs = run.start(env.reset(seed=int(rng.integers(2**31, 2**32))))
+        for step in run.steps():
+            action = rng.uniform(-1.0, 1.0, sac.ACT_DIM)
+            next_obs, reward, terminated, _, _ = env.step(action)
+            buffer.add(obs, action, reward, next_obs, terminated)
+            obs = next_obs
+            if step % EVERY == 0 and step < cfg.total_steps:
+                run.evaluate(step, obs)
+            if step == stop_at:
+                os.kill(os.getpid(), signal.SIGINT)
+            run.end_step(step, obs)
+        return run.finish()
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture(scope="module")
+def whole_run(sac, tmp_path_factory):
+    """A run never stopped: its config, folder, record, printed log and how long the
+    call took. (Its first user is the test of it: mutmut credits a fixture's work to
+    the first test that asks for it.)"""
+    out = tmp_path_factory.mktemp("whole") / "run"
+    cfg, printed = config(sac, out), io.StringIO()
+    began = time.perf_counter()
+    with contextlib.redirect_stdout(printed):
+        record = loop(sac, cfg)
+    return cfg, out, record, printed.getvalue(), time.perf_counter() - began
+
+
+def onnx_step(path: Path) -> str:
+    return {p.key: p.value for p in onnx.load(str(path)).metadata_props}["step"]
+
+
+def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whole_run):
+    cfg, out, record, printed, took = whole_run
+    outcome = robot_for_dir(sac.ENV_DIR).outcome
+    assert record == json.loads((out / run_record.FILE).read_text())
+    assert not (out / ".unfinished").exists() and not (out / "checkpoint.pt").exists()
+    assert record["total_steps"] == TOTAL and record["seed"] == cfg.seed
+    assert record["args"] == dataclasses.asdict(cfg)
+    assert record["sha256"] == sac.file_hashes()  # the code that made it
+    assert record["command"].startswith("python chapters/ch2.2_sac/sac.py")
+    assert 0 < record["wall_clock_s"] <= took
+    # every file it names is there, as written
+    for name, digest in record["artifact_sha256"].items():
+        assert sha256(out / name) == digest
+    (snap,) = record["snapshots"]
+    assert snap["step"] == EVERY
+    for kind in ("onnx", "rollout"):
+        assert sha256(out / snap[kind]) == snap["sha256"][kind]
+    assert onnx_step(out / snap["onnx"]) == str(EVERY)
+    assert onnx_step(out / actor_onnx.FILE) == str(TOTAL)
+
+    # the fixed held-out starts: the curve's are the first of the final evaluation's
+    seeds = [cfg.eval_seed + i for i in range(cfg.final_eval_episodes)]
+    final = record["final"]
+    assert [s["seed"] for s in final["per_start"]] == seeds
+    with (out / run_record.CURVE_FILE).open() as f:
+        curve = list(csv.DictReader(f))
+    assert [int(r["step"]) for r in curve] == [EVERY, TOTAL]
+    assert [int(r["episodes"]) for r in curve] == [2, 3]
+    with (out / run_record.EVALS_FILE).open() as f:
+        evals = list(csv.DictReader(f))
+    at = {s: [int(r["seed"]) for r in evals if int(r["step"]) == s] for s in (3, 6)}
+    assert at[EVERY] == seeds[:2] and at[TOTAL] == seeds
+    assert [int(r["start"]) for r in evals if int(r["step"]) == EVERY] == [0, 1]
+    assert set(record["baselines"]) == set(sac.baseline_summaries(seeds))
+    assert all(b["episodes"] == len(seeds) for b in record["baselines"].values())
+
+    # the hero: the chapter's rule among the curve's starts, ranked among the final's
+    index, rule = sac.lowest_start(seeds[: cfg.eval_episodes])
+    hero = record["hero"]
+    assert hero["seed"] == seeds[index] == record["evaluation"]["hero_seed"]
+    assert record["evaluation"]["hero_rule"] == f"{rule}, fixed before training"
+    assert hero["summary"] == final["per_start"][index]
+    values = [s[outcome.measure] for s in final["per_start"]]
+    assert hero["rank_by_distance"] == 1 + sum(
+        v > values[index] for v in values
+    ) and hero["of"] == len(seeds)
+
+    # train.log is the log as printed, its lines as the record's numbers say
+    log = (out / run_record.LOG_FILE).read_text().splitlines()
+    assert log == printed.splitlines() and log[0] == "a test's header"
+    assert eval_line(TOTAL, TOTAL, final, outcome) + "  (final: " in "\n".join(log)
+    (hero_line,) = [line for line in log if line.startswith("hero (")]
+    assert f"seed {hero['seed']})" in hero_line
+    assert f"{hero['rank_by_distance']} of {len(seeds)} by" in hero_line
+    for name in (*record["baselines"], "learned"):
+        assert any(line.startswith(f"  {name} ") for line in log)
+    assert emergence_line(record["gait_emergence_step"], TOTAL, outcome) in log
+    assert not any("stays up" in line for line in log)  # a pendulum cannot fall
+    # the machine it ran on, and how long it took, as the record and the log say
+    assert (
+        run_record.validate(record, outcome.measures, tuple(record["baselines"])) == []
+    )
+    steal = record["machine"]["cpu_steal_frac"]
+    assert 0.0 <= steal <= 1.0  # Linux counts CPU ticks (/proc/stat)
+    minutes, rate = re.fullmatch(
+        rf"wall clock: (\S+) min \((\d+) env steps/s\), CPU steal {steal:.1%}", log[-1]
+    ).groups()
+    assert float(minutes) == pytest.approx(record["wall_clock_s"] / 60, abs=0.051)
+    assert abs(int(rate) - TOTAL / record["wall_clock_s"]) <= 1
+
+
+def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
+    sac, whole_run, tmp_path
+):
+    """Ctrl-C after step 4, then --resume (with another thread count, which a resume
+    may change): every file but the log (its wall-clock line differs run to run) is
+    the same as the run's that was never stopped."""
+    out = tmp_path / "run"
+    handler = signal.getsignal(signal.SIGINT)
+    with pytest.raises(Interrupted) as stopped:
+        loop(sac, config(sac, out), stop_at=4)
+    assert signal.getsignal(signal.SIGINT) == handler  # the run gives Ctrl-C back
+    message = str(stopped.value)
+    assert message.startswith("interrupted at step 4/6: checkpoint written to ")
+    assert message.endswith("; continue with the same flags plus --resume")
+    assert checkpoint.load(out / "checkpoint.pt")["state"]["step"] == 4
+    record = loop(sac, config(sac, out, resume=True, threads=2))
+    whole = whole_run[2]
+    hashed = [n for n in run_record.HASHED_ARTIFACTS if n != run_record.LOG_FILE]
+    for name in hashed:
+        assert record["artifact_sha256"][name] == whole["artifact_sha256"][name]
+    assert record["snapshots"] == whole["snapshots"]
+    assert record["final"] == whole["final"]
+    assert record["args"]["resume"] is False  # the run's flags, not its resume's
+
+
+def test_a_resume_with_other_flags_is_refused_naming_each(sac, tmp_path):
+    """Only the flags that change what a run computes count: the folder may have been
+    moved, the thread count may differ."""
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, tmp_path / "run"), stop_at=1)
+    moved = tmp_path / "moved"
+    (tmp_path / "run").rename(moved)
+    assert {"threads", "out"} <= set(RESUME_MAY_CHANGE)
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, moved, resume=True, seed=5, hidden_dim=4, threads=3))
+    assert str(refused.value) == (
+        "--resume with other flags than the checkpoint's: --seed was 0, now 5, "
+        "--hidden_dim was 8, now 4"
+    )
+
+
+def test_a_resume_from_a_broken_checkpoint_says_start_over(sac, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=1)
+    checkpoint.save(out / "checkpoint.pt", {"config": [1]})
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, out, resume=True))
+    assert str(refused.value) == (
+        f"{out / 'checkpoint.pt'} is not a checkpoint of this script (its config is a "
+        "list, not a dict); delete it and start over with --fresh"
+    )
+    checkpoint.save(out / "checkpoint.pt", {"nothing": 1})
+    with pytest.raises(RunError, match=r"\(it has no 'config'\); delete it"):
+        loop(sac, config(sac, out, resume=True))
+
+
+def test_a_resume_whose_staged_snapshot_changed_is_refused(sac, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=EVERY)
+    snapshot = out / ".unfinished" / run_record.snapshot_dir(EVERY)
+    rollout = next(p for p in snapshot.iterdir() if p.suffix == ".json")
+    rollout.write_text("{}")
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, out, resume=True))
+    assert str(refused.value) == (
+        f"{rollout}, which the checkpoint's run has written, is missing or changed; "
+        "start over with --fresh"
+    )
+
+
+def test_a_folder_the_run_cannot_claim_is_a_run_error_and_ctrl_c_is_given_back(
+    sac, tmp_path
+):
+    theirs = tmp_path / "theirs"
+    theirs.mkdir()
+    (theirs / "notes.txt").write_text("mine")
+    handler = signal.getsignal(signal.SIGINT)
+    with pytest.raises(RunError, match="holds files that no training run wrote"):
+        loop(sac, config(sac, theirs))
+    assert signal.getsignal(signal.SIGINT) == handler
+
+
+# -- the calls one by one --------------------------------------------------------------
+
+
+def test_the_steps_are_one_based_and_a_non_finite_loss_stops_the_run(sac, tmp_path):
+    cfg = config(sac, tmp_path / "run")
+    program = Path(sac.__file__)
+    with TrainingRun(cfg, program, REPO, sac.measures(cfg), "h") as run:
+        assert list(run.steps()) == list(range(1, TOTAL + 1))
+        assert run.held_out_seeds(3) == [cfg.eval_seed + i for i in range(3)]
+        run.check_loss(torch.tensor(1e30), step=2)  # large is not broken
+        for bad in (float("nan"), float("inf")):
+            with pytest.raises(FloatingPointError) as stopped:
+                run.check_loss(torch.tensor(bad), step=7)
+            assert str(stopped.value).startswith(f"critic loss is {bad} at step 7;")
+            where = tmp_path / "run" / "checkpoint.pt"
+            assert str(stopped.value).endswith(f"is kept at {where}")
+
+
+def test_a_checkpoint_keeps_each_part_and_gives_it_back(sac, tmp_path):
+    cfg = config(sac, tmp_path)
+    saved = parts(sac, cfg)
+    learner, buffer, env, rng = (saved[k] for k in ("learner", "buffer", "env", "rng"))
+    env.reset(seed=3)
+    for i in range(4):
+        buffer.add(
+            np.full(sac.OBS_DIM, i),
+            np.full(sac.ACT_DIM, i),
+            i,
+            env.step(np.zeros(sac.ACT_DIM))[0],
+            False,
+        )
+    batch = buffer.sample(4)
+    sac.sac_update(learner, batch, 0.9, 0.1)  # the optimizers hold moments now
+    checkpoint.save(tmp_path / "c.pt", {n: state_of(p) for n, p in saved.items()})
+    fresh = parts(sac, dataclasses.replace(cfg, seed=1))
+    blob = checkpoint.load(tmp_path / "c.pt")
+    for name, part in fresh.items():
+        load_state(part, blob[name])
+    a, b = saved["learner"], fresh["learner"]
+    for x, y in zip(a.actor.parameters(), b.actor.parameters()):
+        assert torch.equal(x, y)
+    for x, y in zip(a.critic_target.parameters(), b.critic_target.parameters()):
+        assert torch.equal(x, y)
+    assert torch.equal(a.log_alpha, b.log_alpha)
+    for opt in ("actor_opt", "critic_opt", "alpha_opt"):
+        want, got = (getattr(x, opt).state_dict()["state"] for x in (a, b))
+        assert want.keys() == got.keys() and want
+        for i in want:  # Adam's moments and step count, per parameter
+            assert all(torch.equal(want[i][k], got[i][k]) for k in want[i])
+    assert fresh["buffer"].size == 4
+    assert fresh["buffer"].next == buffer.next
+    np.testing.assert_array_equal(fresh["buffer"].table, buffer.table)
+    for x, y in zip(fresh["buffer"].sample(4), buffer.sample(4)):
+        assert torch.equal(x, y)  # the same draws from here on
+    assert fresh["rng"].integers(2**62) == rng.integers(2**62)
+    step = np.full(sac.ACT_DIM, 0.5)
+    np.testing.assert_array_equal(fresh["env"].step(step)[0], env.step(step)[0])
+
+
+def test_a_part_of_another_shape_is_refused(sac, tmp_path):
+    with pytest.raises(ValueError, match=r"a tensor of shape \(3,\), not \(2,\)"):
+        load_state(torch.zeros(2), torch.zeros(3))
+    buffer = sac.ReplayBuffer(4, 2, 1, "cpu", 0)
+    wide = sac.ReplayBuffer(4, 3, 1, "cpu", 0)
+    with pytest.raises(
+        ValueError, match=r"replay rows of shape \(0, 9\), not \(4, 7\)"
+    ):
+        load_state(buffer, state_of(wide))
+
+
+def test_the_export_is_checked_on_stored_observations_spread_over_the_buffer(sac):
+    buffer = sac.ReplayBuffer(1000, 2, 1, "cpu", 0)
+    for i in range(700):
+        buffer.add(np.array([i, -i]), np.zeros(1), 0.0, np.zeros(2), False)
+    obs = check_observations(buffer)
+    assert obs.shape == (300, 2)
+    assert obs[0, 0] == 0 and obs[-1, 0] == 699  # the first and the last stored
+    assert np.all(np.diff(obs[:, 0]) > 0) and np.all(obs[:, 1] == -obs[:, 0])
+    small = sac.ReplayBuffer(10, 2, 1, "cpu", 0)
+    for i in range(3):
+        small.add(np.array([i, i]), np.zeros(1), 0.0, np.zeros(2), False)
+    assert check_observations(small)[:, 0].tolist() == [0, 1, 2]
+
+
+# -- what the log and the files say ----------------------------------------------------
+
+
+def aggregate(outcome) -> dict:
+    from common.stats import aggregate as aggregate_of
+
+    summaries = [
+        {outcome.measure: v, "episode_return": 10 * v, "length": 200, "terminated": t}
+        for v, t in ((1.0, False), (2.0, True), (4.0, False), (5.0, True))
+    ]
+    return aggregate_of(summaries, outcome.measures)
+
+
+@pytest.mark.parametrize("env", ["quadruped", "pendulum"])
+def test_a_curve_row_has_the_curves_columns_from_the_evaluation(env):
+    outcome = robot_for_dir(REPO / "common" / "envs" / env).outcome
+    agg = aggregate(outcome)
+    hero = agg["per_start"][2]
+    row = curve_row(9, agg, hero, outcome.measure)
+    assert tuple(row) == run_record.curve_columns(outcome.measure)
+    m = outcome.measure
+    assert row["step"] == 9 and row["episodes"] == 4
+    assert row[f"{m}_mean"] == 3.0 and row[f"{m}_iqm"] == agg[m]["iqm"]
+    assert row[f"{m}_sd"] == agg[m]["sd"] and row[f"{m}_iqm_low"] == agg[m]["iqm_low"]
+    assert row[f"{m}_iqm_high"] == agg[m]["iqm_high"]
+    assert row["episode_return_mean"] == 30.0
+    assert row["episode_return_sd"] == agg["episode_return"]["sd"]
+    assert row["stays_up_frac"] == 0.5 and row["length_mean"] == 200
+    assert (row[f"hero_{m}"], row["hero_length"], row["hero_terminated"]) == (
+        4.0,
+        200,
+        False,
+    )
+
+
+@pytest.mark.parametrize("env", ["quadruped", "pendulum"])
+def test_an_evaluation_line_leads_with_the_outcome_and_counts_falls_where_they_happen(
+    env,
+):
+    outcome = robot_for_dir(REPO / "common" / "envs" / env).outcome
+    agg = aggregate(outcome)
+    d, u = agg[outcome.measure], outcome.unit
+    line = eval_line(40, 100, agg, outcome)
+    assert line.startswith(
+        f"step     40/100  {outcome.label} +3.000 ± {d['sd']:.3f}{u} "
+    )
+    assert f"(IQM {d['iqm']:+.3f} [{d['iqm_low']:+.3f}, {d['iqm_high']:+.3f}])" in line
+    assert line.endswith("return   30.0")
+    assert ("stays up 2/4" in line) == outcome.terminates
+    assert stays_up(agg) == "stays up 2/4"
+
+
+def test_the_emergence_line_says_when_or_that_it_never_happened():
+    outcome = robot_for_dir(REPO / "common" / "envs" / "pendulum").outcome
+    level = f"(mean {outcome.label} > {outcome.learned_above}{outcome.unit})"
+    assert emergence_line(1200, 5000, outcome) == (
+        f"emergence: {outcome.learned} {level} at 1200 env steps"
+    )
+    assert emergence_line(None, 5000, outcome) == (
+        f"emergence: never {outcome.learned} {level} within 5000 env steps"
+    )
+
+
+def test_an_exception_is_described_in_one_line_of_at_most_300_characters():
+    assert describe(KeyError("config")) == "it has no 'config'"
+    assert describe(ValueError("one\n  two\n\nthree")) == "one two three"
+    assert describe(ValueError("")) == "ValueError"
+    long = describe(ValueError("x" * 400))
+    assert long == "x" * 300 + "..."
+    assert describe(ValueError("y" * 300)) == "y" * 300
+
+
+def test_the_command_line_is_the_script_as_run_from_the_repository(monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["ignored", "--seed", "3"])
+    program = REPO / "chapters" / "ch2.2_sac" / "sac.py"
+    assert command_line(program, REPO) == "python chapters/ch2.2_sac/sac.py --seed 3"
+
+
+def test_a_csv_is_its_header_then_its_rows(tmp_path):
+    write_csv(tmp_path / "t.csv", ("a", "b"), [{"a": 1, "b": 2.5}, {"a": 3, "b": 4}])
+    assert (tmp_path / "t.csv").read_text() == "a,b\n1,2.5\n3,4\n"
+
+
+def test_the_hero_is_the_first_start_unless_a_chapter_says_otherwise():
+    index, rule = first_start([7, 8, 9])
+    assert index == 0 and rule
