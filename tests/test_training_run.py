@@ -2,8 +2,9 @@
 chapter 2.2's real pendulum, learner and measures: a loop of a few random steps (no
 gradient step, no training) through every call a chapter's loop makes, then the pieces
 one by one. What is checked is what the docstrings promise: the held-out starts, the
-snapshots and the record that vouches for them, Ctrl-C and a resume that continues bit
-for bit, a resume that refuses other flags, and what a checkpoint keeps of each part."""
+snapshots and the record that vouches for them, the log, Ctrl-C (in the loop and in the
+final evaluation), a crash or a non-finite loss, a resume that continues bit for bit or
+refuses other flags, and what a checkpoint keeps of each part."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import dataclasses
 import hashlib
 import io
 import json
+import math
 import os
 import re
 import signal
@@ -22,11 +24,12 @@ from pathlib import Path
 
 import numpy as np
 import onnx
+import onnx.numpy_helper
 import pytest
 import torch
 from sac_helpers import load_sac
 
-from common import checkpoint
+from common import checkpoint, run_folder
 from common.envs import robot_for_dir
 from common.envs.pendulum import PendulumEnv
 from common.formats import actor_onnx, run_record
@@ -83,20 +86,24 @@ def parts(sac, cfg):
     return {"learner": learner, "buffer": buffer, "env": env, "rng": rng}
 
 
-def loop(sac, cfg, stop_at: int | None = None):
+def loop(sac, cfg, stop_at=None, nan_at=None, measures=None, tracked=None):
     """A chapter's loop, minus the learning: random actions stored, an evaluation every
-    EVERY steps, Ctrl-C (a real SIGINT to this process) after step `stop_at`."""
-    program = Path(sac.__file__)
-    with TrainingRun(cfg, program, REPO, sac.measures(cfg), "a test's header") as run:
-        tracked = parts(sac, cfg)
-        run.track(**tracked)
-        env, rng, buffer = tracked["env"], tracked["rng"], tracked["buffer"]
+    EVERY steps; Ctrl-C (a real SIGINT to this process) after step `stop_at`, a
+    non-finite critic loss at step `nan_at`. The parts it tracks land in `tracked`."""
+    program, measures = Path(sac.__file__), measures or sac.measures(cfg)
+    with TrainingRun(cfg, program, REPO, measures, "a test's header") as run:
+        made = parts(sac, cfg)
+        if tracked is not None:
+            tracked.update(made)
+        run.track(**made)
+        env, rng, buffer = made["env"], made["rng"], made["buffer"]
         obs = run.start(env.reset(seed=int(rng.integers(2**31, 2**32))))
         for step in run.steps():
             action = rng.uniform(-1.0, 1.0, sac.ACT_DIM)
             next_obs, reward, terminated, _, _ = env.step(action)
             buffer.add(obs, action, reward, next_obs, terminated)
             obs = next_obs
+            run.check_loss(torch.tensor(math.nan if step == nan_at else 0.0), step)
             if step % EVERY == 0 and step < cfg.total_steps:
                 run.evaluate(step, obs)
             if step == stop_at:
@@ -115,11 +122,12 @@ def whole_run(sac, tmp_path_factory):
     call took. (Its first user is the test of it: mutmut credits a fixture's work to
     the first test that asks for it.)"""
     out = tmp_path_factory.mktemp("whole") / "run"
-    cfg, printed = config(sac, out), io.StringIO()
+    cfg, printed, tracked = config(sac, out), io.StringIO(), {}
     began = time.perf_counter()
     with contextlib.redirect_stdout(printed):
-        record = loop(sac, cfg)
-    return cfg, out, record, printed.getvalue(), time.perf_counter() - began
+        record = loop(sac, cfg, tracked=tracked)
+    took = time.perf_counter() - began
+    return cfg, out, record, printed.getvalue(), took, tracked
 
 
 def onnx_step(path: Path) -> str:
@@ -127,7 +135,7 @@ def onnx_step(path: Path) -> str:
 
 
 def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whole_run):
-    cfg, out, record, printed, took = whole_run
+    cfg, out, record, printed, took, _ = whole_run
     outcome = robot_for_dir(sac.ENV_DIR).outcome
     assert record == json.loads((out / run_record.FILE).read_text())
     assert not (out / ".unfinished").exists() and not (out / "checkpoint.pt").exists()
@@ -177,17 +185,32 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     log = (out / run_record.LOG_FILE).read_text().splitlines()
     assert log == printed.splitlines() and log[0] == "a test's header"
     assert eval_line(TOTAL, TOTAL, final, outcome) + "  (final: " in "\n".join(log)
+    assert log[1].startswith(f"step {EVERY:>6}/{TOTAL}  ")
     (hero_line,) = [line for line in log if line.startswith("hero (")]
     assert f"seed {hero['seed']})" in hero_line
     assert f"{hero['rank_by_distance']} of {len(seeds)} by" in hero_line
     for name in (*record["baselines"], "learned"):
         assert any(line.startswith(f"  {name} ") for line in log)
     assert emergence_line(record["gait_emergence_step"], TOTAL, outcome) in log
+    learned = [
+        int(r["step"])
+        for r in curve
+        if float(r[f"{outcome.measure}_mean"]) > outcome.learned_above
+    ]
+    assert record["gait_emergence_step"] == (learned[0] if learned else None)
     assert not any("stays up" in line for line in log)  # a pendulum cannot fall
     # the machine it ran on, and how long it took, as the record and the log say
     assert (
         run_record.validate(record, outcome.measures, tuple(record["baselines"])) == []
     )
+    assert set(record["versions"]) == {  # docs/artifacts.md's run.json
+        *("python", "torch", "mujoco", "onnx", "onnxruntime", "numpy", "scipy")
+    }
+    assert set(record["machine"]) == {
+        *("platform", "processor", "cpu_count", "torch_threads", "device"),
+        "cpu_steal_frac",
+    }
+    assert record["machine"]["device"] == "cpu"
     steal = record["machine"]["cpu_steal_frac"]
     assert 0.0 <= steal <= 1.0  # Linux counts CPU ticks (/proc/stat)
     minutes, rate = re.fullmatch(
@@ -197,22 +220,39 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     assert abs(int(rate) - TOTAL / record["wall_clock_s"]) <= 1
 
 
+def same_parts(a: dict, b: dict) -> None:
+    """Two runs' parts hold the same state: learner, replay rows, env, generator."""
+    for net in ("actor", "critic", "critic_target"):
+        pairs = zip(
+            getattr(a["learner"], net).parameters(),
+            getattr(b["learner"], net).parameters(),
+        )
+        assert all(torch.equal(x, y) for x, y in pairs)
+    assert a["buffer"].size == b["buffer"].size
+    np.testing.assert_array_equal(a["buffer"].table, b["buffer"].table)
+    np.testing.assert_array_equal(a["env"].data.qpos, b["env"].data.qpos)
+    assert a["rng"].bit_generator.state == b["rng"].bit_generator.state
+
+
 def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
     sac, whole_run, tmp_path
 ):
     """Ctrl-C after step 4, then --resume (with another thread count, which a resume
-    may change): every file but the log (its wall-clock line differs run to run) is
-    the same as the run's that was never stopped."""
+    may change): the parts and every file but the log (its wall-clock line differs run
+    to run) are the same as the run's that was never stopped."""
     out = tmp_path / "run"
     handler = signal.getsignal(signal.SIGINT)
     with pytest.raises(Interrupted) as stopped:
         loop(sac, config(sac, out), stop_at=4)
     assert signal.getsignal(signal.SIGINT) == handler  # the run gives Ctrl-C back
-    message = str(stopped.value)
-    assert message.startswith("interrupted at step 4/6: checkpoint written to ")
-    assert message.endswith("; continue with the same flags plus --resume")
+    assert str(stopped.value) == (
+        f"interrupted at step 4/6: checkpoint written to {out / 'checkpoint.pt'}; "
+        "continue with the same flags plus --resume"
+    )
     assert checkpoint.load(out / "checkpoint.pt")["state"]["step"] == 4
-    record = loop(sac, config(sac, out, resume=True, threads=2))
+    resumed = {}
+    record = loop(sac, config(sac, out, resume=True, threads=2), tracked=resumed)
+    same_parts(resumed, whole_run[5])
     whole = whole_run[2]
     hashed = [n for n in run_record.HASHED_ARTIFACTS if n != run_record.LOG_FILE]
     for name in hashed:
@@ -220,6 +260,81 @@ def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
     assert record["snapshots"] == whole["snapshots"]
     assert record["final"] == whole["final"]
     assert record["args"]["resume"] is False  # the run's flags, not its resume's
+    log = (out / run_record.LOG_FILE).read_text().splitlines()
+    assert f"resumed from {out / 'checkpoint.pt'} at step 4" in log
+
+
+def test_a_non_finite_loss_leaves_the_last_evaluations_checkpoint(sac, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(FloatingPointError, match="critic loss is nan at step 4;"):
+        loop(sac, config(sac, out), nan_at=4)
+    saved = checkpoint.load(out / "checkpoint.pt")
+    assert saved["state"]["step"] == EVERY
+    assert saved["obs"].shape == (sac.OBS_DIM,)
+
+
+def test_ctrl_c_in_the_final_evaluation_resumes_straight_into_it(sac, tmp_path):
+    """The last step is checkpointed before finish(), so an interrupted finish leaves
+    --out as it was and a resume takes no step: it goes straight to the final
+    evaluation. A flag the checkpoint names that this script no longer has is no
+    difference."""
+    out, cfg = tmp_path / "run", config(sac, tmp_path / "run")
+    measures = sac.measures(cfg)
+
+    def interrupted(seeds):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        loop(sac, cfg, measures=dataclasses.replace(measures, baselines=interrupted))
+    assert not (out / run_record.FILE).exists()
+    saved = checkpoint.load(out / "checkpoint.pt")
+    assert saved["state"]["step"] == TOTAL
+    saved["config"]["a_flag_since_removed"] = 1
+    checkpoint.save(out / "checkpoint.pt", saved)
+    record = loop(sac, config(sac, out, resume=True))
+    assert record["total_steps"] == TOTAL and (out / run_record.FILE).is_file()
+
+
+def test_emergence_is_the_first_evaluation_past_the_outcomes_level(sac, tmp_path):
+    """The reference run's trained actor (policies/ch2.2_sac, which balances: the
+    chapter's claim) put into the learner: every evaluation is past the level, and
+    emergence is the first of them."""
+    trained = onnx.load(str(REPO / "policies" / "ch2.2_sac" / actor_onnx.FILE))
+    weights = {t.name: onnx.numpy_helper.to_array(t) for t in trained.graph.initializer}
+    cfg = config(sac, tmp_path / "run", hidden_dim=weights["w0"].shape[0])
+
+    def export(actor, path, step, obs):
+        layers = [m for m in actor.net if isinstance(m, torch.nn.Linear)]
+        with torch.no_grad():
+            for i, layer in enumerate(layers):
+                w, b = (torch.tensor(weights[f"{x}{i}"]) for x in "wb")
+                layer.weight[: len(w)], layer.bias[: len(b)] = w, b
+        sac.export_onnx(actor, path, cfg, step, obs)
+
+    measures = dataclasses.replace(sac.measures(cfg), export=export)
+    record = loop(sac, cfg, measures=measures)
+    outcome = robot_for_dir(sac.ENV_DIR).outcome
+    assert record["final"][outcome.measure]["mean"] > outcome.learned_above
+    assert record["gait_emergence_step"] == EVERY
+
+
+def test_a_run_that_crashed_in_an_evaluation_resumes_and_redoes_it(sac, tmp_path):
+    """A crash after the evaluation made its snapshot folder (an export that failed)
+    resumes from the checkpoint before it, and the evaluation runs again."""
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=1)
+    cfg = config(sac, out, resume=True)
+    measures = sac.measures(cfg)
+
+    def failing_export(actor, path, step, obs):
+        raise OSError("the disk is full")
+
+    with pytest.raises(OSError, match="the disk is full"):
+        loop(sac, cfg, measures=dataclasses.replace(measures, export=failing_export))
+    assert (out / ".unfinished" / run_record.snapshot_dir(EVERY)).is_dir()
+    record = loop(sac, cfg)
+    assert [s["step"] for s in record["snapshots"]] == [EVERY]
 
 
 def test_a_resume_with_other_flags_is_refused_naming_each(sac, tmp_path):
@@ -252,6 +367,18 @@ def test_a_resume_from_a_broken_checkpoint_says_start_over(sac, tmp_path):
     checkpoint.save(out / "checkpoint.pt", {"nothing": 1})
     with pytest.raises(RunError, match=r"\(it has no 'config'\); delete it"):
         loop(sac, config(sac, out, resume=True))
+    checkpoint.save(
+        out / "checkpoint.pt", {"config": dataclasses.asdict(config(sac, out))}
+    )
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, out, resume=True))
+    assert str(refused.value) == (
+        f"{out / 'checkpoint.pt'} does not fit this run (it has no 'parts'); "
+        "delete it and start over with --fresh"
+    )
+    # --fresh starts over, and the record gives the run's flags, not the restart's
+    record = loop(sac, config(sac, out, fresh=True))
+    assert record["args"]["fresh"] is False and record["args"]["resume"] is False
 
 
 def test_a_resume_whose_staged_snapshot_changed_is_refused(sac, tmp_path):
@@ -285,9 +412,11 @@ def test_a_folder_the_run_cannot_claim_is_a_run_error_and_ctrl_c_is_given_back(
 
 
 def test_the_steps_are_one_based_and_a_non_finite_loss_stops_the_run(sac, tmp_path):
-    cfg = config(sac, tmp_path / "run")
+    relative = os.path.relpath(tmp_path / "run", REPO)  # --out relative to the repo
+    cfg = config(sac, relative)
     program = Path(sac.__file__)
     with TrainingRun(cfg, program, REPO, sac.measures(cfg), "h") as run:
+        assert (tmp_path / "run" / run_folder.MARKER).is_file()
         assert list(run.steps()) == list(range(1, TOTAL + 1))
         assert run.held_out_seeds(3) == [cfg.eval_seed + i for i in range(3)]
         run.check_loss(torch.tensor(1e30), step=2)  # large is not broken
@@ -304,7 +433,7 @@ def test_a_checkpoint_keeps_each_part_and_gives_it_back(sac, tmp_path):
     saved = parts(sac, cfg)
     learner, buffer, env, rng = (saved[k] for k in ("learner", "buffer", "env", "rng"))
     env.reset(seed=3)
-    for i in range(4):
+    for i in range(TOTAL):  # full: a resume must take a full buffer back
         buffer.add(
             np.full(sac.OBS_DIM, i),
             np.full(sac.ACT_DIM, i),
@@ -320,17 +449,16 @@ def test_a_checkpoint_keeps_each_part_and_gives_it_back(sac, tmp_path):
     for name, part in fresh.items():
         load_state(part, blob[name])
     a, b = saved["learner"], fresh["learner"]
-    for x, y in zip(a.actor.parameters(), b.actor.parameters()):
-        assert torch.equal(x, y)
-    for x, y in zip(a.critic_target.parameters(), b.critic_target.parameters()):
-        assert torch.equal(x, y)
+    for net in ("actor", "critic", "critic_target"):
+        for x, y in zip(getattr(a, net).parameters(), getattr(b, net).parameters()):
+            assert torch.equal(x, y)
     assert torch.equal(a.log_alpha, b.log_alpha)
     for opt in ("actor_opt", "critic_opt", "alpha_opt"):
         want, got = (getattr(x, opt).state_dict()["state"] for x in (a, b))
         assert want.keys() == got.keys() and want
         for i in want:  # Adam's moments and step count, per parameter
             assert all(torch.equal(want[i][k], got[i][k]) for k in want[i])
-    assert fresh["buffer"].size == 4
+    assert fresh["buffer"].size == TOTAL
     assert fresh["buffer"].next == buffer.next
     np.testing.assert_array_equal(fresh["buffer"].table, buffer.table)
     for x, y in zip(fresh["buffer"].sample(4), buffer.sample(4)):
@@ -435,6 +563,7 @@ def test_an_exception_is_described_in_one_line_of_at_most_300_characters():
     long = describe(ValueError("x" * 400))
     assert long == "x" * 300 + "..."
     assert describe(ValueError("y" * 300)) == "y" * 300
+    assert describe(ValueError("z" * 301)) == "z" * 300 + "..."
 
 
 def test_the_command_line_is_the_script_as_run_from_the_repository(monkeypatch):
@@ -445,7 +574,7 @@ def test_the_command_line_is_the_script_as_run_from_the_repository(monkeypatch):
 
 def test_a_csv_is_its_header_then_its_rows(tmp_path):
     write_csv(tmp_path / "t.csv", ("a", "b"), [{"a": 1, "b": 2.5}, {"a": 3, "b": 4}])
-    assert (tmp_path / "t.csv").read_text() == "a,b\n1,2.5\n3,4\n"
+    assert (tmp_path / "t.csv").read_bytes() == b"a,b\n1,2.5\n3,4\n"  # \n, not \r\n
 
 
 def test_the_hero_is_the_first_start_unless_a_chapter_says_otherwise():
