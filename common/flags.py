@@ -22,6 +22,28 @@ def flag(default, help: str, valid: Valid | None = None):
     return field(default=default, metadata={"help": help, "valid": valid})
 
 
+def default(value, help: str | None = None):
+    """A chapter's own default for a flag its base config declares: the base's range
+    and --help line are kept, unless `help` says it in the chapter's own words."""
+    return field(default=value, metadata={"help": help, "inherited": True})
+
+
+def described(config_class, name: str) -> dict:
+    """A field's help and range, looked up through the bases for what a `default()`
+    left to them."""
+    meta: dict = {}
+    for cls in config_class.__mro__:
+        own = cls.__dict__.get("__dataclass_fields__", {}).get(name)
+        if own is None or own.metadata is None:
+            continue
+        for key in ("help", "valid"):
+            if meta.get(key) is None and own.metadata.get(key) is not None:
+                meta[key] = own.metadata[key]
+        if not own.metadata.get("inherited"):
+            break
+    return meta
+
+
 def _finite(v) -> bool:
     return not isinstance(v, float) or math.isfinite(v)
 
@@ -41,7 +63,7 @@ class FlagError(ValueError):
 def check_ranges(cfg) -> None:
     """Each field against its own range (NaN fails every range: no comparison holds)."""
     for f in fields(cfg):
-        valid, value = f.metadata.get("valid"), getattr(cfg, f.name)
+        valid, value = described(type(cfg), f.name).get("valid"), getattr(cfg, f.name)
         if valid is not None and not valid[0](value):
             raise FlagError(f"--{f.name} must be {valid[1]} (got {value!r})")
 
@@ -53,26 +75,30 @@ def parse_flags(
     description: str,
     check=check_ranges,
 ):
-    """argparse from the dataclass: each field's `help` is its --help line; `check`
+    """argparse from the dataclass: each field's `help` is its --help line, with its
+    default and range; `check`
     raises FlagError for a bad combination. Every flag answers to both spellings
     (--total_steps and --total-steps), each boolean also to its --no- form; a bad value
     is one line naming the flag, exit status 2, before any work."""
     parser = argparse.ArgumentParser(prog=prog, description=description)
     for f in fields(config_class):
         names = sorted({f"--{f.name}", f"--{f.name.replace('_', '-')}"})
-        help_line = f.metadata["help"]
+        meta = described(config_class, f.name)
+        help_line = meta["help"]
         if isinstance(f.default, bool):
             action = argparse.BooleanOptionalAction
             parser.add_argument(
                 *names, dest=f.name, action=action, default=f.default, help=help_line
             )
         else:
+            valid = meta.get("valid")
+            within = f"; {valid[1]}" if valid else ""
             parser.add_argument(
                 *names,
                 dest=f.name,
                 type=type(f.default),
                 default=f.default,
-                help=f"{help_line} (default {f.default})",
+                help=f"{help_line} (default {f.default}{within})",
             )
     cfg = config_class(**vars(parser.parse_args(argv)))
     try:

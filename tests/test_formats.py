@@ -22,6 +22,7 @@ from common.formats import actor_onnx, episode, run_record
 from common.formats import rollout as rollout_format
 
 RUN = Path(__file__).parent / "fixtures" / "course" / "policies" / "ch0_fixture"
+ACTOR = actor_onnx.file_for("walk.py")  # the fixture chapter's program is a walk.py
 MODEL = mujoco.MjModel.from_xml_path(str(MJCF_PATH))
 
 
@@ -56,7 +57,7 @@ DELETE = object()
 def test_the_fixture_artifacts_have_no_problems(run, rollout):
     assert run_record.validate(run) == []
     assert rollout_format.validate(rollout, MODEL.nq, MODEL.nv) == []
-    data = (RUN / actor_onnx.FILE).read_bytes()
+    data = (RUN / ACTOR).read_bytes()
     assert actor_onnx.validate(data, rollout) == []
     assert actor_onnx.validate(data, rollout, expected_step=run["total_steps"]) == []
 
@@ -71,21 +72,21 @@ H = "ab" * 32
         (
             "format",
             "zero2robot-run/1",
-            "not a zero2robot-run/2 record (format is 'zero2robot-run/1')",
+            "not a zero2robot-run/3 record (format is 'zero2robot-run/1')",
         ),
         ("command", 3, "command must be the training command line, a string"),
         ("total_steps", 0, "total_steps must be a positive integer, got 0"),
         ("total_steps", True, "total_steps must be a positive integer, got True"),
         ("wall_clock_s", "1", "wall_clock_s must be a number, got '1'"),
         (
-            "gait_emergence_step",
+            "emergence_step",
             2.5,
-            "gait_emergence_step must be an integer or null, got 2.5",
+            "emergence_step must be an integer or null, got 2.5",
         ),
         (
-            "gait_emergence_step",
+            "emergence_step",
             DELETE,
-            "gait_emergence_step must be an integer or null, got 'absent'",
+            "emergence_step must be an integer or null, got 'absent'",
         ),
         (
             "evaluation.hero_seed",
@@ -109,9 +110,9 @@ H = "ab" * 32
             "evaluation.curve_episodes and final_episodes must be positive",
         ),
         ("baselines", [], "baselines must map stand, random, trot to Aggregates"),
-        ("hero.of", None, "hero must be {seed, rank_by_distance, of, summary}"),
-        ("hero.rank_by_distance", 0, "hero.rank_by_distance must be 1..4"),
-        ("hero.rank_by_distance", 5, "hero.rank_by_distance must be 1..4"),
+        ("hero.of", None, "hero must be {seed, rank, of, summary}"),
+        ("hero.rank", 0, "hero.rank must be 1..4"),
+        ("hero.rank", 5, "hero.rank must be 1..4"),
         (
             "hero.summary.length",
             0,
@@ -206,7 +207,7 @@ def test_snapshots_come_in_order_before_the_end_of_training(run):
 
 def test_a_record_that_is_not_an_object_names_its_type():
     assert run_record.validate([]) == [
-        "not a zero2robot-run/2 record (format is 'list')"
+        "not a zero2robot-run/3 record (format is 'list')"
     ]
 
 
@@ -384,7 +385,7 @@ def test_a_rollout_that_is_not_an_object_names_its_type():
 
 def actor_with(**metadata) -> bytes:
     """The fixture actor with some metadata_props replaced (None: removed)."""
-    model = onnx.load(str(RUN / actor_onnx.FILE))
+    model = onnx.load(str(RUN / ACTOR))
     props = {p.key: p.value for p in model.metadata_props}
     props.update(metadata)
     del model.metadata_props[:]
@@ -396,10 +397,9 @@ def actor_with(**metadata) -> bytes:
 
 def test_one_wrong_metadata_entry_of_the_actor_is_one_problem(rollout):
     mask = json.loads(
-        dict(
-            (p.key, p.value)
-            for p in onnx.load(str(RUN / actor_onnx.FILE)).metadata_props
-        )["obs_mask"]
+        dict((p.key, p.value) for p in onnx.load(str(RUN / ACTOR)).metadata_props)[
+            "obs_mask"
+        ]
     )
     blind = list(mask)
     blind[20:23] = [0.0, 0.0, 0.0]
@@ -485,8 +485,8 @@ def test_the_run_records_aggregates_are_checked_against_its_starts(run):
 
 
 def test_the_run_records_edges_are_allowed(run):
-    assert run_record.validate(changed(run, "hero.rank_by_distance", 1)) == []
-    assert run_record.validate(changed(run, "hero.rank_by_distance", 4)) == []
+    assert run_record.validate(changed(run, "hero.rank", 1)) == []
+    assert run_record.validate(changed(run, "hero.rank", 4)) == []
     assert run_record.validate(changed(run, "evaluation.curve_episodes", 1)) == []
     one = changed(run, "total_steps", 1)
     one["snapshots"] = []
@@ -599,7 +599,7 @@ def test_an_actor_that_is_not_onnx_or_not_this_rollouts_is_refused(rollout):
     other = copy.deepcopy(rollout)
     other["action"][3][2] += 1e-3
     recorded = other["action"][3]
-    [problem] = actor_onnx.validate((RUN / actor_onnx.FILE).read_bytes(), other)
+    [problem] = actor_onnx.validate((RUN / ACTOR).read_bytes(), other)
     assert problem.startswith("on the hero rollout's observation 3 it acts [")
     assert problem.endswith(
         f"but the rollout recorded {recorded} (max difference 0.001 > 1e-06): the "
