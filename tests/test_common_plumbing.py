@@ -16,6 +16,9 @@ import torch
 from common import checkpoint, flags, memory, provenance, run_folder
 from common.formats import run_record
 
+HASHED = run_record.hashed_artifacts("walk_actor.onnx")
+"""The files a finished walk.py run stages besides its record."""
+
 
 @dataclass
 class Small:
@@ -203,7 +206,7 @@ def test_a_resumed_claim_keeps_the_checkpoint_and_the_staged_files(tmp_path):
 
 def stage_a_run(run, text: str, snapshots: bool) -> None:
     """Write every file a finished run stages, each holding `text`."""
-    for name in (*run_record.HASHED_ARTIFACTS, run_record.FILE):
+    for name in (*HASHED, run_record.FILE):
         (run.stage / name).write_text(text)
     if snapshots:
         snap = run.stage / run_record.snapshot_dir(100)
@@ -217,7 +220,7 @@ def test_the_swap_replaces_the_last_run_as_one_set_and_leaves_no_stage(
 ):
     run = run_folder.claim(tmp_path / "r", tmp_path, resume=False, fresh=False)
     stage_a_run(run, "old", snapshots=True)
-    run_folder.swap_in(run)
+    run_folder.swap_in(run, HASHED)
     run = run_folder.claim(run.out, tmp_path, resume=False, fresh=False)
     stage_a_run(run, "new", snapshots=snapshots)
     run.checkpoint.write_bytes(b"the new run's checkpoint")
@@ -229,10 +232,10 @@ def test_the_swap_replaces_the_last_run_as_one_set_and_leaves_no_stage(
 
     monkeypatch.setattr(os, "replace", spy_replace)
     before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
-    run_folder.swap_in(run)
+    run_folder.swap_in(run, HASHED)
     assert held and all(h == signal.SIG_IGN for h in held)  # Ctrl-C held off
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
-    for name in (*run_record.HASHED_ARTIFACTS, run_record.FILE):
+    for name in (*HASHED, run_record.FILE):
         assert (run.out / name).read_text() == "new"
     snapshot = run.out / run_record.snapshot_dir(100) / "actor.onnx"
     if snapshots:
@@ -240,7 +243,7 @@ def test_the_swap_replaces_the_last_run_as_one_set_and_leaves_no_stage(
     else:  # the last run's snapshots do not stay beside this run's record
         assert not (run.out / run_record.SNAPSHOTS_DIR).exists()
     assert sorted(p.name for p in run.out.iterdir()) == sorted(
-        [run_record.FILE, *run_record.HASHED_ARTIFACTS, run_folder.MARKER]
+        [run_record.FILE, *HASHED, run_folder.MARKER]
         + ([run_record.SNAPSHOTS_DIR] if snapshots else [])
     )
 
@@ -295,13 +298,13 @@ def test_a_swap_cut_short_can_be_swapped_again(tmp_path):
     the resumed run's swap (its checkpoint resumes straight into it) must go through."""
     run = run_folder.claim(tmp_path / "r", tmp_path, resume=False, fresh=False)
     stage_a_run(run, "old", snapshots=True)
-    run_folder.swap_in(run)
+    run_folder.swap_in(run, HASHED)
     run = run_folder.claim(run.out, tmp_path, resume=False, fresh=False)
     stage_a_run(run, "new", snapshots=True)
     set_aside = run.out / ".snapshots-old"
     (run.out / run_record.SNAPSHOTS_DIR).rename(set_aside)
     (run.out / run_record.SNAPSHOTS_DIR).mkdir()
-    run_folder.swap_in(run)
+    run_folder.swap_in(run, HASHED)
     assert not set_aside.exists()
     snapshot = run.out / run_record.snapshot_dir(100) / "actor.onnx"
     assert snapshot.read_text() == "new"

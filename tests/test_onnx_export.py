@@ -18,6 +18,8 @@ import torch.nn as nn
 from common.formats import actor_onnx
 from common.onnx_export import TOLERANCE, DeterministicMLP, export_actor
 
+ACTOR = actor_onnx.file_for("sac.py")
+
 OBS_DIM, ACT_DIM, HIDDEN = 6, 2, 8
 MASK = np.array([1.0, 1.0, 0.0, 1.0, 0.0, 1.0])
 
@@ -84,7 +86,7 @@ def test_the_deterministic_actor_keeps_float32_copies_of_the_weights():
 def export(tmp_path, act=None, metadata=None, check_obs=None):
     net = small_actor()
     module = DeterministicMLP(layers_of(net), ACT_DIM, MASK)
-    path = tmp_path / actor_onnx.FILE
+    path = tmp_path / ACTOR
     obs = observations(20) if check_obs is None else check_obs
     export_actor(
         module,
@@ -167,6 +169,6 @@ def test_an_export_that_disagrees_with_the_torch_policy_writes_nothing(
     assert (
         "\n" not in message and "ONNX export disagrees with the torch actor" in message
     )
-    assert f"on 20 observations; {tmp_path / actor_onnx.FILE} not written" in message
-    assert not (tmp_path / actor_onnx.FILE).exists()
+    assert f"on 20 observations; {tmp_path / ACTOR} not written" in message
+    assert not (tmp_path / ACTOR).exists()
     assert list(tmp_path.iterdir()) == []

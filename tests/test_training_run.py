@@ -32,7 +32,7 @@ from sac_helpers import load_sac
 from common import checkpoint, run_folder
 from common.envs import robot_for_dir
 from common.envs.pendulum import PendulumEnv
-from common.formats import actor_onnx, run_record
+from common.formats import run_record
 from common.training_run import (
     RESUME_MAY_CHANGE,
     Interrupted,
@@ -152,7 +152,7 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     for kind in ("onnx", "rollout"):
         assert sha256(out / snap[kind]) == snap["sha256"][kind]
     assert onnx_step(out / snap["onnx"]) == str(EVERY)
-    assert onnx_step(out / actor_onnx.FILE) == str(TOTAL)
+    assert onnx_step(out / "sac_actor.onnx") == str(TOTAL)
 
     # the fixed held-out starts: the curve's are the first of the final evaluation's
     seeds = [cfg.eval_seed + i for i in range(cfg.final_eval_episodes)]
@@ -177,9 +177,9 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     assert record["evaluation"]["hero_rule"] == f"{rule}, fixed before training"
     assert hero["summary"] == final["per_start"][index]
     values = [s[outcome.measure] for s in final["per_start"]]
-    assert hero["rank_by_distance"] == 1 + sum(
-        v > values[index] for v in values
-    ) and hero["of"] == len(seeds)
+    assert hero["rank"] == 1 + sum(v > values[index] for v in values) and hero[
+        "of"
+    ] == len(seeds)
 
     # train.log is the log as printed, its lines as the record's numbers say
     log = (out / run_record.LOG_FILE).read_text().splitlines()
@@ -188,16 +188,16 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     assert log[1].startswith(f"step {EVERY:>6}/{TOTAL}  ")
     (hero_line,) = [line for line in log if line.startswith("hero (")]
     assert f"seed {hero['seed']})" in hero_line
-    assert f"{hero['rank_by_distance']} of {len(seeds)} by" in hero_line
+    assert f"{hero['rank']} of {len(seeds)} by" in hero_line
     for name in (*record["baselines"], "learned"):
         assert any(line.startswith(f"  {name} ") for line in log)
-    assert emergence_line(record["gait_emergence_step"], TOTAL, outcome) in log
+    assert emergence_line(record["emergence_step"], TOTAL, outcome) in log
     learned = [
         int(r["step"])
         for r in curve
         if float(r[f"{outcome.measure}_mean"]) > outcome.learned_above
     ]
-    assert record["gait_emergence_step"] == (learned[0] if learned else None)
+    assert record["emergence_step"] == (learned[0] if learned else None)
     assert not any("stays up" in line for line in log)  # a pendulum cannot fall
     # the machine it ran on, and how long it took, as the record and the log say
     assert (
@@ -254,7 +254,11 @@ def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
     record = loop(sac, config(sac, out, resume=True, threads=2), tracked=resumed)
     same_parts(resumed, whole_run[5])
     whole = whole_run[2]
-    hashed = [n for n in run_record.HASHED_ARTIFACTS if n != run_record.LOG_FILE]
+    hashed = [
+        n
+        for n in run_record.hashed_artifacts("sac_actor.onnx")
+        if n != run_record.LOG_FILE
+    ]
     for name in hashed:
         assert record["artifact_sha256"][name] == whole["artifact_sha256"][name]
     assert record["snapshots"] == whole["snapshots"]
@@ -299,7 +303,9 @@ def test_emergence_is_the_first_evaluation_past_the_outcomes_level(sac, tmp_path
     """The reference run's trained actor (policies/ch2.2_sac, which balances: the
     chapter's claim) put into the learner: every evaluation is past the level, and
     emergence is the first of them."""
-    trained = onnx.load(str(REPO / "policies" / "ch2.2_sac" / actor_onnx.FILE))
+    reference = REPO / "policies" / "ch2.2_sac"
+    actor = json.loads((reference / run_record.FILE).read_text())["actor"]
+    trained = onnx.load(str(reference / actor))
     weights = {t.name: onnx.numpy_helper.to_array(t) for t in trained.graph.initializer}
     cfg = config(sac, tmp_path / "run", hidden_dim=weights["w0"].shape[0])
 
@@ -309,13 +315,14 @@ def test_emergence_is_the_first_evaluation_past_the_outcomes_level(sac, tmp_path
             for i, layer in enumerate(layers):
                 w, b = (torch.tensor(weights[f"{x}{i}"]) for x in "wb")
                 layer.weight[: len(w)], layer.bias[: len(b)] = w, b
-        sac.export_onnx(actor, path, cfg, step, obs)
+        run_export(actor, path, step, obs)
 
+    run_export = sac.measures(cfg).export
     measures = dataclasses.replace(sac.measures(cfg), export=export)
     record = loop(sac, cfg, measures=measures)
     outcome = robot_for_dir(sac.ENV_DIR).outcome
     assert record["final"][outcome.measure]["mean"] > outcome.learned_above
-    assert record["gait_emergence_step"] == EVERY
+    assert record["emergence_step"] == EVERY
 
 
 def test_a_run_that_crashed_in_an_evaluation_resumes_and_redoes_it(sac, tmp_path):
