@@ -29,16 +29,16 @@ from __future__ import annotations
 
 import os
 import re
-import traceback
 import types
 from dataclasses import dataclass
 from pathlib import Path
 
+from common.author_code import AuthorCodeFailed, run_author_code
 from common.diagnostics import Diagnostics
 
 from .derived import DERIVED
 from .figures import FIGURES, FigureCache
-from .sources import line_of, read_text
+from .sources import escapes, line_of, read_text
 from .tables import TABLES, Table
 
 CODE = "figure-module"
@@ -88,15 +88,24 @@ class ChapterFigure:
         raised, what went wrong."""
         fn = getattr(self.module, hook)
         defined = getattr(getattr(fn, "__code__", None), "co_firstlineno", 1)
+        told = len(diags.items)
         try:
-            out = fn(*args)
-        except Exception as e:  # noqa: BLE001 - an author's code may raise anything
+            out = run_author_code(self.path, fn, args, defined)
+        except AuthorCodeFailed as e:
             diags.error(
                 self.path,
-                _blame(e, self.path, defined),
+                e.line,
                 CODE,
-                f"{hook}() of the {self.name} figure raised "
-                f"{type(e).__name__}: {e} ({during})",
+                f"{hook}() of the {self.name} figure {e.message[:300]} ({during})",
+            )
+            return None
+        if out is None and hook == "load" and len(diags.items) == told:
+            diags.error(
+                self.path,
+                defined,
+                CODE,
+                f"load() of the {self.name} figure returned None without reporting "
+                f"why through diags ({during})",
             )
             return None
         if not isinstance(out, returns):
@@ -119,14 +128,6 @@ class Measured:
     """What load() returned: the values `NAME` / `seeds[i].NAME`, what svg() draws."""
     raw: bytes
     """The file's text, for the poster's cache key."""
-
-
-def _blame(e: BaseException, path: Path, fallback: int) -> int:
-    """The line of `path` nearest to where `e` was raised (the deepest frame in it)."""
-    frames = [
-        f for f in traceback.extract_tb(e.__traceback__) if f.filename == str(path)
-    ]
-    return frames[-1].lineno if frames and frames[-1].lineno else fallback
 
 
 def load_modules(
@@ -188,6 +189,11 @@ def load_modules(
 def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
     """The module at `path`, run, with the hooks it must define; None after reporting
     why it cannot be used."""
+    if escapes(diags.root, path):
+        diags.error(
+            path, 1, "path-escapes", f"links to {path.resolve()}, outside the course"
+        )
+        return None
     source = path.read_bytes()
     module = types.ModuleType(f"chapter_figure:{path.stem}")
     module.__file__ = str(path)
@@ -197,14 +203,9 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
         diags.error(path, e.lineno or 1, CODE, f"not Python: {e.msg}")
         return None
     try:
-        exec(code, module.__dict__)
-    except Exception as e:  # noqa: BLE001 - an author's code may raise anything
-        diags.error(
-            path,
-            _blame(e, path, 1),
-            CODE,
-            f"running it raised {type(e).__name__}: {e}",
-        )
+        run_author_code(path, exec, (code, module.__dict__))
+    except AuthorCodeFailed as e:
+        diags.error(path, e.line, CODE, f"running it {e.message[:300]}")
         return None
     wrong = [
         name

@@ -10,6 +10,7 @@ report the rest in the same run.
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import json
 import re
@@ -56,6 +57,15 @@ META_KEYS = ("artifacts", "seed_runs", "claims", "figures")
 _REPOSITORY = re.compile(r"^(?:github\.com/)?([A-Za-z0-9_.-]+)/([A-Za-z0-9_.-]+)$")
 """`<owner>/<name>` of a GitHub repository, `github.com/` in front or not."""
 _SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+COURSE_KEYS = ("title", "description", "repository", "site_branch", "chapters")
+SITE_BRANCH = "gh-pages"
+"""Where pages.yml pushes the site when course.yaml names no `site_branch`."""
+DEFAULT_BRANCHES = ("main", "master")
+"""The branches a repository's history lives on; pages.yml checks its own default
+branch as well, which the builder cannot know."""
+_BRANCH = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_./-]{0,99}$")
+"""The characters a branch name may have here (git forbids space, ~^:?*[\\ and control
+characters; a leading - reads as an option)."""
 
 
 @dataclass
@@ -171,9 +181,10 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
             f"got {repository!r}",
         )
         repository = None
-    branch = data.get("site_branch", "gh-pages")
+    _unknown_keys(path, data, diags)
+    branch = _site_branch(path, data, diags)
     course = Course(
-        root, data["title"], data["description"].strip(), repository, str(branch), []
+        root, data["title"], data["description"].strip(), repository, branch, []
     )
     seen, loaded = set(), {}
     for i, name in enumerate(data["chapters"]):
@@ -196,6 +207,14 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
             continue
         seen.add(name)
         folder = root / CHAPTERS_DIR / name
+        if escapes(root, folder):
+            diags.error(
+                path,
+                line,
+                "path-escapes",
+                f"{CHAPTERS_DIR}/{name} links to {folder.resolve()}, outside the course",
+            )
+            continue
         if not (folder / "chapter.md").is_file():
             diags.error(
                 path,
@@ -206,6 +225,65 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
             continue
         course.chapters.append(load_chapter(root, folder, diags, loaded))
     return course
+
+
+def _unknown_keys(path: Path, data: dict, diags: Diagnostics) -> None:
+    """A key course.yaml does not know is a typo (`repositry`) that would otherwise
+    switch a feature off in silence: refuse it, naming the nearest known key."""
+    for key in data:
+        if key in COURSE_KEYS:
+            continue
+        near = difflib.get_close_matches(str(key), COURSE_KEYS, n=1)
+        hint = f"did you mean `{near[0]}`?" if near else f"it has {', '.join(COURSE_KEYS)}"
+        diags.error(
+            path,
+            line_of(data, key),
+            "schema",
+            f"unknown key `{str(key)[:40]}` in {COURSE_FILE}: {hint}",
+        )
+
+
+def _site_branch(path: Path, data: dict, diags: Diagnostics) -> str:
+    """`site_branch`, the branch pages.yml force-pushes the built site to: a valid
+    branch name (git check-ref-format's rules), never a default branch, whose history
+    the push would replace. Absent, it is gh-pages; refused, it is reported and the
+    build goes on with gh-pages to report the rest."""
+    if "site_branch" not in data:
+        return SITE_BRANCH
+    branch, line = data["site_branch"], line_of(data, "site_branch")
+    if not isinstance(branch, str) or not _valid_branch(branch):
+        shown = repr(branch) if isinstance(branch, str) else type(branch).__name__
+        diags.error(
+            path,
+            line,
+            "schema",
+            f"site_branch must be a git branch name, e.g. {SITE_BRANCH} "
+            f"(or leave it out), got {shown[:60]}",
+        )
+        return SITE_BRANCH
+    if branch in DEFAULT_BRANCHES:
+        diags.error(
+            path,
+            line,
+            "schema",
+            f"site_branch {branch} is a default branch: the site is force-pushed "
+            f"there, replacing its history; use a branch of its own, e.g. {SITE_BRANCH}",
+        )
+        return SITE_BRANCH
+    return branch
+
+
+def _valid_branch(name: str) -> bool:
+    """git check-ref-format --branch's rules, for the names a branch may have."""
+    return bool(
+        _BRANCH.match(name)
+        and ".." not in name
+        and "@{" not in name
+        and "//" not in name
+        and not name.endswith((".", "/", ".lock"))
+        and not any(part.startswith(".") for part in name.split("/"))
+        and name != "@"
+    )
 
 
 def load_chapter(

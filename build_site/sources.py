@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from common.diagnostics import Diagnostics
+from common.input_limits import TooLarge, yaml_node
 
 
 class LineDict(dict):
@@ -99,8 +100,15 @@ def escapes(root: Path, path: Path) -> bool:
 
 
 def read_text(path: Path, diags: Diagnostics) -> str | None:
-    """The file as text with `\\n` line endings, or None (after an `encoding` error) if
-    not UTF-8."""
+    """The file as text with `\\n` line endings, or None after an error: when it is
+    not UTF-8, or when it (its links followed) lies outside the course at
+    `diags.root`. Every file an author's path names is read through here, so that
+    one rule says what an author's path may reach."""
+    if escapes(diags.root, path):
+        diags.error(
+            path, 1, "path-escapes", f"links to {path.resolve()}, outside the course"
+        )
+        return None
     data = path.read_bytes()
     try:
         text = data.decode("utf-8")
@@ -134,7 +142,11 @@ def load_yaml(
     expected."""
     loader = _LineLoader(text, line_offset)
     try:
-        value = loader.get_single_data()
+        node = yaml_node(loader, text)
+        value = None if node is None else loader.construct_document(node)
+    except TooLarge as e:
+        diags.error(path, e.line + line_offset, code, f"YAML too large: {e}")
+        return INVALID
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
         line = (mark.line + 1 + line_offset) if mark is not None else 1 + line_offset

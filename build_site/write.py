@@ -252,26 +252,50 @@ def _swap(new: Path, site_dir: Path) -> None:
 
 
 def _leftovers(site_dir: Path) -> list[Path]:
-    """Folders named as `_swap` names a replaced site (`.site.old-*`, from
-    tempfile.mkdtemp) beside site_dir: what a build whose cleanup failed or was stopped
-    left. (A `.site.new-*` folder is removed by the build that wrote it, or is being
-    written by another build right now: it is left alone.)"""
+    """Replaced sites that a build whose cleanup failed or was stopped left beside
+    site_dir: folders named as `_swap` names them (`.site.old-*`) that also carry the
+    marker. A folder with that name but no marker is someone's own, and is never
+    touched: the name alone proves nothing. (A `.site.new-*` folder is removed by the
+    build that wrote it, or is being written by another build right now: it is left
+    alone.)"""
     return sorted(
         p
         for p in site_dir.parent.glob(f".{site_dir.name}.old-*")
-        if p.is_dir() and not p.is_symlink()
+        if p.is_dir() and not p.is_symlink() and _is_ours(p)
     )
+
+
+def _is_ours(folder: Path) -> bool:
+    marker = folder / MARKER
+    return marker.is_file() and not marker.is_symlink()
 
 
 def _remove(folder: Path) -> None:
     """Delete the replaced site, read-only parts included (it was ours: it had the
-    marker)."""
+    marker). The marker goes last, so a removal stopped halfway leaves a folder the
+    next build still recognises as its own."""
 
     def writable_then_retry(func, path, _exc_info):
         os.chmod(os.path.dirname(path), 0o755)
         func(path)
 
-    shutil.rmtree(folder, onerror=writable_then_retry)
+    for entry in folder.iterdir():
+        if entry.name == MARKER:
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry, onerror=writable_then_retry)
+        else:
+            _unlink(entry)
+    _unlink(folder / MARKER)
+    folder.rmdir()
+
+
+def _unlink(path: Path) -> None:
+    try:
+        path.unlink(missing_ok=True)
+    except PermissionError:
+        os.chmod(path.parent, 0o755)
+        path.unlink(missing_ok=True)
 
 
 def _describe(e: BaseException) -> str:

@@ -56,8 +56,12 @@ def parse_flags(
     """argparse from the dataclass: each field's `help` is its --help line; `check`
     raises FlagError for a bad combination. Every flag answers to both spellings
     (--total_steps and --total-steps), each boolean also to its --no- form; a bad value
-    is one line naming the flag, exit status 2, before any work."""
-    parser = argparse.ArgumentParser(prog=prog, description=description)
+    is one line naming the flag, exit status 2, before any work. No flag answers to a
+    prefix of its name (`--se 7` is not --seed 7): a sweep's `set: {se: 7}` would
+    otherwise override the seed it sets itself."""
+    parser = argparse.ArgumentParser(
+        prog=prog, description=description, allow_abbrev=False
+    )
     for f in fields(config_class):
         names = sorted({f"--{f.name}", f"--{f.name.replace('_', '-')}"})
         help_line = f.metadata["help"]

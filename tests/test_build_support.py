@@ -36,11 +36,14 @@ _DIAG = re.compile(
 LINKS = ("common", f"{CHAPTER}/robustness_page.py")
 """The fixture's links into the repo: the shared code, and chapter 2.5's own figure
 module, which the fixture chapter shows too."""
+COPIED_LINKS = (f"{CHAPTER}/robustness_page.py",)
+"""Links a copy of the course gets as files: the builder runs a figure module only
+from inside the course, and a copy in a temp folder is a course of its own."""
 
 
 def copy_course(dest: Path, warm_cache: Path | None = None) -> Path:
     """A private copy of the fixture course at `dest` (its LINKS pointing at the
-    repo's files)."""
+    repo's files, or copies of them: COPIED_LINKS)."""
     shutil.copytree(
         FIXTURE,
         dest,
@@ -51,7 +54,10 @@ def copy_course(dest: Path, warm_cache: Path | None = None) -> Path:
         link = dest / rel
         link.unlink()
         target = (FIXTURE / rel).resolve()
-        link.symlink_to(target, target_is_directory=target.is_dir())
+        if rel in COPIED_LINKS:
+            shutil.copyfile(target, link)
+        else:
+            link.symlink_to(target, target_is_directory=target.is_dir())
     if warm_cache is not None and warm_cache.is_dir():
         shutil.copytree(warm_cache, dest / ".cache" / "figures")
     return dest

@@ -57,3 +57,25 @@ def test_ctrl_c_while_the_old_site_is_removed_says_the_new_one_is_in(
     monkeypatch.setattr(write, "_remove", real)
     assert cli.main(["build", "--root", str(course)]) == 0
     assert list(course.glob(".site.*")) == []
+
+
+def test_a_folder_named_like_an_old_site_but_without_the_marker_is_left_alone(
+    course, tmp_path
+):
+    """The builder removes only folders that carry its marker (issue 38, B02): a
+    user's `.site.old-notes` beside site/ survives the first build and every later
+    one, beside the default site/ and beside any --site-dir."""
+    notes = course / ".site.old-notes"
+    notes.mkdir()
+    (notes / "todo.md").write_text("draft\n", encoding="utf-8")
+    elsewhere = tmp_path / "b"
+    (elsewhere / ".site.old-backup").mkdir(parents=True)
+    (elsewhere / ".site.old-backup" / "f").write_text("x\n", encoding="utf-8")
+    for _ in range(2):
+        assert cli.main(["build", "--root", str(course)]) == 0
+        assert cli.main(
+            ["build", "--root", str(course), "--site-dir", str(elsewhere / "site")]
+        ) == 0
+    assert (notes / "todo.md").read_text(encoding="utf-8") == "draft\n"
+    assert (elsewhere / ".site.old-backup" / "f").read_text(encoding="utf-8") == "x\n"
+    assert (course / "site" / write.MARKER).is_file()

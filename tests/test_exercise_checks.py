@@ -109,3 +109,42 @@ def test_the_check_command_without_runs_fails_at_once_and_writes_nothing(tmp_pat
     assert not (exercise_runs.READER_RUNS / "ex1").exists()
     assert (measure.AUTHOR_RUNS / "ex1").exists() == author_runs
     assert results_bytes() == before
+
+
+TINY = {
+    "chapters/ch2.2_sac/sac.py": "total_steps: 300\n  learning_starts: 100\n  "
+    "eval_every: 150\n  eval_episodes: 2\n  final_eval_episodes: 2\n  device: cpu\n",
+    "chapters/ch2.5_walk/walk.py": "total_steps: 300\n  learning_starts: 100\n  "
+    "eval_every: 150\n  eval_episodes: 2\n  final_eval_episodes: 2\n  hidden_dim: 32\n"
+    "  batch_size: 32\n  device: cpu\n",
+}
+
+
+@pytest.mark.parametrize("script", sorted(TINY))
+def test_check_judges_what_the_readers_run_command_wrote(tmp_path, script):
+    """Exactly what a reader types, from the repository root: the Run command (which
+    records the relative `--out runs/<name>/seed0`), then the Check's reading of the
+    same sweep file, which asks for the folder by its absolute path (issue 38, X03).
+    The sweep is the exercises' shape on a tiny budget."""
+    name = f"x03-{Path(script).stem}-{tmp_path.name}"
+    spec = tmp_path / f"{name}.yaml"
+    spec.write_text(
+        f"name: {name}\nscript: {script}\nseeds: [0]\nset:\n  {TINY[script]}",
+        encoding="utf-8",
+    )
+    out = exercise_runs.READER_RUNS / name
+    try:
+        run = subprocess.run(
+            [sys.executable, "tools/sweep.py", str(spec)],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert run.returncode == 0, run.stdout + run.stderr
+        record = json.loads((out / "seed0" / "run.json").read_text(encoding="utf-8"))
+        assert record["args"]["out"] == f"runs/{name}/seed0"  # as the reader's Run wrote it
+        [judged] = exercise_runs.finished_runs(spec)
+        assert judged["out_dir"] == out / "seed0"
+    finally:
+        shutil.rmtree(out, ignore_errors=True)

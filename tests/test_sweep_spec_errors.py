@@ -51,3 +51,34 @@ def test_a_spec_that_cannot_be_read_is_one_line(
     elif content is not None:
         path.write_bytes(content)
     assert _sweep_error(capsys, str(path)) == f"sweep: error: {tmp_path}/{expected}\n"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--set", "se=5"],
+        ["--set", "total_step=300"],
+    ],
+    ids=["W08-seed-prefix", "a-flag-prefix"],
+)
+def test_a_prefix_of_a_flag_is_no_flag(capsys, argv):
+    """`--se 5` is not `--seed 5` (issue 38, W08): a sweep's `set: {se: 7}` would
+    otherwise train seed 7 in the folder of seed 0. No trainer flag answers to a
+    prefix (common/flags.py)."""
+    key = argv[1].partition("=")[0]
+    err = _sweep_error(capsys, *argv)
+    assert err.startswith(
+        f"sweep: error: run {key}={argv[1].partition('=')[2]}/seed0: walk.py rejects "
+        f"its flags: unrecognized arguments: --{key} "
+    ), err
+
+
+def test_a_sweep_file_setting_a_seed_prefix_is_refused(tmp_path, capsys):
+    spec = tmp_path / "w08.yaml"
+    spec.write_text(
+        "name: w08\nscript: chapters/ch2.2_sac/sac.py\nset:\n  se: 7\n", encoding="utf-8"
+    )
+    assert _sweep_error(capsys, str(spec)) == (
+        "sweep: error: run w08/seed0: sac.py rejects its flags: unrecognized "
+        "arguments: --se 7\n"
+    )

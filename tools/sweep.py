@@ -82,6 +82,7 @@ out dirs), never for a run that fails: look at `Result.ok`.
 from __future__ import annotations
 
 import argparse
+import ast
 import contextlib
 import functools
 import hashlib
@@ -89,7 +90,9 @@ import importlib.util
 import io
 import itertools
 import json
+import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -111,6 +114,13 @@ TAIL_LINES = 20
 INTERRUPTED = 130
 """walk.py's exit code after SIGINT or SIGTERM, once its checkpoint is written."""
 SPEC_KEYS = ("name", "script", "seeds", "set", "grid", "out")
+SCRIPT_CALLS = ("parse_config", "file_hashes")
+"""What a training script defines for the sweep: its flags' parser, its code's hashes."""
+MAX_RUNS = 1000
+"""The most runs one sweep expands to: a grid of 40 values in 5 keys is 10^8 runs,
+never meant."""
+NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.,=-]{0,99}$")
+"""A sweep's name: one folder under runs/."""
 OUT_TEMPLATE = "{root}/{name}/{grid}/seed{seed}"
 """Where each run writes (relative: to the repository); {grid}: blind_velocity=true."""
 
@@ -120,6 +130,7 @@ sys.path.insert(
 
 from common.atomic import atomic_write_bytes  # noqa: E402
 from common.formats.run_record import HASHED_ARTIFACTS  # noqa: E402
+from common.input_limits import TooLarge, checked_format, yaml_node  # noqa: E402
 from common.run_folder import CHECKPOINT, MARKER, STAGE  # noqa: E402
 
 
@@ -248,6 +259,12 @@ def grid_runs(
     <root>/<name>/seed<S> (empty parts drop out).
     """
     fixed, grid = dict(fixed or {}), dict(grid or {})
+    count = len(seeds) * math.prod(len(values) for values in grid.values())
+    if count > MAX_RUNS:
+        raise SpecError(
+            f"the sweep has {count} runs (its grid's values crossed, times its seeds); "
+            f"a sweep here has at most {MAX_RUNS}: split it into several files"
+        )
     for key in [*fixed, *grid]:
         if key.replace("-", "_") in OWN_FLAGS:
             raise SpecError(
@@ -265,7 +282,7 @@ def grid_runs(
             rel = "/".join(p for p in (name, label, f"seed{int(seed)}") if p)
             fields = {"root": root, "name": name, "grid": label, "seed": int(seed)}
             try:
-                first, *rest = out.format(**fields).split("/")
+                first, *rest = checked_format(out, **fields).split("/")
             except (KeyError, IndexError, ValueError) as e:
                 raise SpecError(
                     f"out template {out!r}: {e!r} (it may use {{root}}, {{name}}, "
@@ -299,19 +316,30 @@ def load_spec(path: Path) -> Spec:
             "file as UTF-8",
         ) from None
 
+    loader = yaml.SafeLoader(text)
     try:
-        node = yaml.compose(text)
-        data = yaml.safe_load(text)
+        node = yaml_node(loader, text)
+        data = None if node is None else loader.construct_document(node)
+    except TooLarge as e:
+        raise fail(e.line, "sweep-yaml", f"YAML too large: {e}") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         raise fail(
             mark.line + 1 if mark else 1, "sweep-yaml", f"not valid YAML: {e}"
         ) from e
+    finally:
+        loader.dispose()
     if not isinstance(data, dict):
         raise fail(
             1, "sweep-shape", f"a sweep file is a mapping of {', '.join(SPEC_KEYS)}"
         )
     lines = {k.value: k.start_mark.line + 1 for k, _ in node.value}
+    if (twice := _duplicate_key(node)) is not None:
+        raise fail(
+            twice.start_mark.line + 1,
+            "sweep-key",
+            f"duplicate key {twice.value!r}: YAML would silently keep only the last one",
+        )
     for key in data:
         if key not in SPEC_KEYS:
             raise fail(
@@ -359,6 +387,7 @@ def load_spec(path: Path) -> Spec:
         and not Path(script).is_absolute()
         and (REPO / script).resolve().is_relative_to(REPO)
         and (REPO / script).is_file()
+        and is_training_script(REPO / script)
     ):
         raise fail(
             lines["script"],
@@ -366,8 +395,42 @@ def load_spec(path: Path) -> Spec:
             f"script {script!r} is not a training script of the repository: give "
             "its path from the repository root, e.g. chapters/ch2.2_sac/sac.py",
         )
-    name = str(data.get("name", path.stem))
+    name = data.get("name", path.stem)
+    if not (isinstance(name, str) and NAME.match(name)):
+        raise fail(
+            lines.get("name", 1),
+            "sweep-name",
+            f"name is the sweep's folder under runs/: letters, digits, _ . - and =, "
+            f"got {str(name)[:60]!r}",
+        )
     return Spec(name, seeds, fixed, grid, out, script)
+
+
+def _duplicate_key(node: yaml.Node) -> yaml.Node | None:
+    """The first key given twice in any mapping of the file (YAML keeps the last one
+    without a word: `name: a` then `name: b` would run as b)."""
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for key, value in node.value:
+            if isinstance(key, yaml.ScalarNode):
+                if key.value in seen:
+                    return key
+                seen.add(key.value)
+            if (inner := _duplicate_key(value)) is not None:
+                return inner
+    return None
+
+
+def is_training_script(path: Path) -> bool:
+    """Whether the file defines what a sweep calls on a training script (its flag
+    parser and its code's hashes), read from its syntax: nothing of it runs until it
+    is known to be one."""
+    try:
+        tree = ast.parse(path.read_bytes())
+    except (OSError, SyntaxError, ValueError):
+        return False
+    defined = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    return set(SCRIPT_CALLS) <= defined
 
 
 def cpu_cores() -> int:
@@ -467,13 +530,25 @@ def same_flags(run: Run, record: dict, config: dict) -> None:
     """A finished run is reused only for the same training, threads aside; one made
     with other flags is in the way."""
     args = record["args"]
-    ignore = {"threads", "resume"}
+    ignore = {"threads", "resume", "out"}
     differ = {k for k in config if k not in ignore and args.get(k) != config[k]}
+    if not _same_place(args.get("out"), run.out_dir):
+        differ.add("out")
     if differ:
         raise SpecError(
             f"{run.out_dir / 'run.json'}: a finished run with other flags ("
             f"{', '.join(sorted(differ))}); remove it or choose another name"
         )
+
+
+def _same_place(recorded: object, out_dir: Path) -> bool:
+    """Whether the record's --out names `out_dir`: the Run command writes it relative
+    to the repository (`runs/ex1/seed0`), a check asks with the absolute path; the
+    folder is the same."""
+    if not isinstance(recorded, str):
+        return False
+    place = Path(recorded) if Path(recorded).is_absolute() else REPO / recorded
+    return place.resolve() == out_dir.resolve()
 
 
 def changed_code(record: dict, code: dict[str, str]) -> list[str]:

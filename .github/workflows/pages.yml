@@ -49,9 +49,16 @@ jobs:
           GIT_AUTHOR_EMAIL: github-actions[bot]@users.noreply.github.com
           GIT_COMMITTER_NAME: github-actions[bot]
           GIT_COMMITTER_EMAIL: github-actions[bot]@users.noreply.github.com
+          DEFAULT_BRANCH: ${{ github.event.repository.default_branch }}
         run: |
           branch="$(.venv/bin/python -c "import yaml
           print(yaml.safe_load(open('course.yaml')).get('site_branch') or 'gh-pages')")"
+          # build --strict has refused a bad site_branch; this refuses the one
+          # default branch the builder cannot know: the push would replace its history.
+          if [ "$branch" = "$DEFAULT_BRANCH" ]; then
+            echo "course.yaml: error[schema]: site_branch $branch is the default branch" >&2
+            exit 1
+          fi
           remote="https://x-access-token:${GITHUB_TOKEN}@${GITHUB_SERVER_URL#https://}"
           cd site
           git init -q -b "$branch"

@@ -1,0 +1,120 @@
+"""An author's code (a chapter's figure module, a sweep's training script) is run under
+one rule (common/author_code.py): under a time limit, its exits and exceptions one error
+at its file and line, and a file that is not such code never run at all (issue 38:
+F08, F12, F13, F19, F20, F33, W01, W02)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from test_build_support import CHAPTER, REPO_ROOT, edit, run_cli
+
+from build_site import write
+from common import author_code
+
+META = f"{CHAPTER}/meta.yaml"
+MD = f"{CHAPTER}/chapter.md"
+EXTRA = f"{CHAPTER}/m.py"
+HOOKS = 'NAME = "rob3"; FILE = "robustness.json"; MAKE = "robustness.py"; KINDS = {}\n'
+
+
+def add_module(root: Path, text: str, shown: bool = False) -> None:
+    """A second figure module in the fixture chapter, `::: figure rob3` on the page
+    when `shown`."""
+    edit(root / META, "figures: [robustness_page.py]", "figures: [robustness_page.py, m.py]")
+    (root / EXTRA).write_text(text, encoding="utf-8")
+    if shown:
+        with (root / MD).open("a", encoding="utf-8") as f:
+            f.write("\n::: figure rob3\n")
+
+
+def errors(root: Path) -> list[str]:
+    return [d.format() for d in write.check(root).errors()]
+
+
+@pytest.mark.parametrize(
+    "text, line, says",
+    [
+        ("x = 1\nraise SystemExit(0)\n", 2, "running it exited (SystemExit 0)"),
+        (
+            "import argparse\nargparse.ArgumentParser().parse_args()\n",
+            2,
+            "running it exited (SystemExit 2: __main__.py: error: unrecognized "
+            "arguments: ",
+        ),
+    ],
+    ids=["F08-exit-0", "F12-argparse"],
+)
+def test_a_module_that_exits_is_one_error_at_its_line(course, capsys, text, line, says):
+    add_module(course, text)
+    [found] = errors(course)
+    assert found.startswith(f"{EXTRA}:{line}: error[figure-module]: {says}")
+    assert found.endswith("); a module the builder runs may not exit")
+    assert "usage:" not in capsys.readouterr().err
+
+
+def test_a_module_that_exits_fails_check_strict_from_the_command_line(course):
+    add_module(course, "raise SystemExit(0)\n")
+    done = run_cli("check", "--root", str(course), "--strict")
+    assert done.returncode == 1
+    assert f"{EXTRA}:1: error[figure-module]: running it exited" in done.stderr
+
+
+def test_a_module_that_never_ends_is_stopped_at_the_time_limit(course, monkeypatch):
+    monkeypatch.setattr(author_code, "TIME_LIMIT_S", 0.5)
+    add_module(course, "x = 0\nwhile True:\n    x += 1\n")
+    [found] = errors(course)
+    assert found.startswith(f"{EXTRA}:")
+    assert found.endswith(
+        "error[figure-module]: running it was stopped after 0.5 s, its time limit"
+    )
+
+
+def test_an_svg_that_exits_is_one_error_at_its_line(course):
+    add_module(
+        course,
+        HOOKS + "def load(p, t, d, s):\n    return {}\ndef svg(d):\n    raise SystemExit(3)\n",
+        shown=True,
+    )
+    found = errors(course)
+    assert len(found) == 1 and found[0].startswith(
+        f"{EXTRA}:5: error[figure-module]: svg() of the rob3 figure exited "
+        "(SystemExit 3)"
+    ), found
+
+
+def test_a_load_that_returns_none_without_a_word_is_an_error(course):
+    add_module(
+        course,
+        HOOKS + "def load(p, t, d, s):\n    return None\ndef svg(d):\n    return '<svg/>'\n",
+        shown=True,
+    )
+    assert errors(course)[0] == (
+        f"{EXTRA}:2: error[figure-module]: load() of the rob3 figure returned None "
+        "without reporting why through diags (reading "
+        "policies/ch0_fixture/robustness.json)"
+    )
+
+
+@pytest.mark.parametrize(
+    "script", ["tools/sweep.py", "chapters/ch2.5_walk/robustness.py"]
+)
+def test_a_sweep_script_that_is_no_training_script_is_not_run(tmp_path, script):
+    spec = tmp_path / "w.yaml"
+    spec.write_text(f"script: {script}\n", encoding="utf-8")
+    done = subprocess.run(
+        [sys.executable, "tools/sweep.py", str(spec), "--dry-run"],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2
+    assert done.stderr == (
+        f"sweep: error: {spec}:1: error[sweep-script]: script {script!r} is not a "
+        "training script of the repository: give its path from the repository "
+        "root, e.g. chapters/ch2.2_sac/sac.py\n"
+    )
