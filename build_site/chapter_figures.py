@@ -35,6 +35,7 @@ from pathlib import Path
 
 from common.author_code import AuthorCodeFailed, run_author_code
 from common.diagnostics import Diagnostics
+from common.formats import kinds
 
 from .derived import DERIVED
 from .figures import FIGURES, FigureCache
@@ -167,7 +168,10 @@ def load_modules(
                 meta_path,
                 where,
                 "file-missing",
-                f"figures[{i}]: {rel} does not exist in {diags.rel(folder)}/",
+                f"figures[{i}]: {rel} is a folder of {diags.rel(folder)}/, not a "
+                "Python file"
+                if path.is_dir()
+                else f"figures[{i}]: {rel} does not exist in {diags.rel(folder)}/",
             )
             continue
         fig = _run_module(path, diags)
@@ -222,6 +226,10 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
             f'{", ".join(wrong)} (docs/authoring.md, "A figure of your own chapter")',
         )
         return None
+    if (problem := kinds_problem(module.KINDS, "KINDS")) is not None:
+        line = _line_of_name(source, "KINDS")
+        diags.error(path, line, CODE, problem)
+        return None
     if not _NAME.match(module.NAME) or module.NAME in TAKEN:
         diags.error(
             path,
@@ -232,6 +240,40 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
         )
         return None
     return ChapterFigure(path, source, module)
+
+
+def kinds_problem(decl, where: str) -> str | None:
+    """Why `decl` is not a declaration of kinds as a format's KINDS is (a kind of
+    common/formats/kinds.py, or its spread, at each leaf; a mapping by key; a list of
+    one declaration for every item), or None."""
+    if isinstance(decl, str):
+        if decl in kinds.KINDS or decl.removeprefix(kinds.SPREAD) in kinds.KINDS:
+            return None
+        return (
+            f"{where} is {decl[:40]!r}, which is no kind: use one of "
+            f"common/formats/kinds.py's ({', '.join(kinds.KINDS)})"
+        )
+    if isinstance(decl, dict):
+        for key, inner in decl.items():
+            if not isinstance(key, str):
+                return f"{where} has the key {key!r}: a key is a field's name"
+            if (problem := kinds_problem(inner, f"{where}[{key!r}]")) is not None:
+                return problem
+        return None
+    if isinstance(decl, list) and len(decl) == 1:
+        return kinds_problem(decl[0], f"{where}[0]")
+    return (
+        f"{where} is {type(decl).__name__} {str(decl)[:40]}: a kind is a name of "
+        "common/formats/kinds.py, a mapping of them, or a list of one"
+    )
+
+
+def _line_of_name(source: bytes, name: str) -> int:
+    """The first line of the module that assigns `name` (1 when none does)."""
+    for i, line in enumerate(source.decode("utf-8", "replace").splitlines(), 1):
+        if line.lstrip().startswith(f"{name} ") or line.startswith(f"{name}="):
+            return i
+    return 1
 
 
 def measure(
@@ -262,6 +304,39 @@ def measure(
     return loaded[key]
 
 
+MAX_SVG_CHARS = 2_000_000
+"""The largest poster a chapter's figure may draw: the course's are tens of
+kilobytes; a page carries every poster inline."""
+_UNSAFE = re.compile(r"<\s*(script|foreignObject|iframe|object|embed)\b|\son\w+\s*=|javascript:", re.I)
+"""What no poster carries: a script, embedded HTML, an event handler attribute."""
+
+
+def svg_problem(svg: str) -> str | None:
+    """Why `svg` is not a poster as the builder's own are (build_site/svg.py's shell:
+    one <svg role="img"> element with its <title> and <desc>, nothing after it, no
+    script), or None."""
+    if len(svg) > MAX_SVG_CHARS:
+        return f"returned {len(svg)} characters, more than a poster's {MAX_SVG_CHARS}"
+    text = svg.strip()
+    head = text[: text.find(">") + 1]
+    if not (
+        text.startswith("<svg")
+        and text.endswith("</svg>")
+        and text.count("<svg") == text.count("</svg>")
+        and text.rfind("</svg>") == len(text) - len("</svg>")
+        and 'role="img"' in head
+        and "<title" in text
+        and "<desc" in text
+    ):
+        return (
+            'returned no poster: one <svg role="img"> element with a <title> and a '
+            "<desc> (build_site/svg.py shell() makes one), and nothing after it"
+        )
+    if (m := _UNSAFE.search(text)) is not None:
+        return f"returned a poster with {m[0].strip()!r}: a poster draws, it runs nothing"
+    return None
+
+
 class _Reported(Exception):
     """svg() failed and said so: nothing to cache."""
 
@@ -278,6 +353,13 @@ def poster(
     def draw() -> str:
         svg = fig.call("svg", (measured.data,), diags, during, str)
         if svg is None:
+            raise _Reported
+        problem = svg_problem(svg)
+        if problem is not None:
+            line = getattr(getattr(fig.module.svg, "__code__", None), "co_firstlineno", 1)
+            diags.error(
+                fig.path, line, CODE, f"svg() of the {fig.name} figure {problem} ({during})"
+            )
             raise _Reported
         return svg
 

@@ -186,6 +186,14 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
     course = Course(
         root, data["title"], data["description"].strip(), repository, branch, []
     )
+    if not data["chapters"]:
+        diags.error(
+            path,
+            line_of(data, "chapters"),
+            "schema",
+            f"chapters is empty: list the folders under {CHAPTERS_DIR}/ to publish, "
+            "in reading order",
+        )
     seen, loaded = set(), {}
     for i, name in enumerate(data["chapters"]):
         line = line_of(data["chapters"], i)

@@ -38,7 +38,7 @@ from common.formats.episode import AGGREGATE_KINDS, aggregate_problems, is_int
 from common.outcome import Outcome
 from common.stats import aggregate
 
-from .sources import escapes, line_of
+from .sources import escapes, line_of, read_text
 
 DERIVED = (
     "run",
@@ -121,7 +121,7 @@ def chapter_namespace(
     results = chapter_folder / "exercises" / "results"
     if results.is_dir():
         namespace["exercise_runs"] = {
-            p.stem: _read_json(p, diags) for p in sorted(results.glob("*.json"))
+            p.stem: _exercise_result(p, diags) for p in sorted(results.glob("*.json"))
         }
     return namespace
 
@@ -241,10 +241,32 @@ def seed_record_problems(record, outcome: Outcome) -> list[str]:
     )
 
 
+def _exercise_result(path: Path, diags: Diagnostics):
+    """An exercise's results file, or None (reported) when it is not one of its
+    format: a file of another format would be read as if it were."""
+    data = _read_json(path, diags)
+    if data is not None and (
+        not isinstance(data, dict) or data.get("format") != exercise.FORMAT
+    ):
+        found = data.get("format") if isinstance(data, dict) else type(data).__name__
+        diags.error(
+            path,
+            1,
+            "artifact-malformed",
+            f"not a {exercise.FORMAT} result (format is {str(found)[:40]!r}): "
+            "record it again with the exercise's record.py",
+        )
+        return None
+    return data
+
+
 def _read_json(path: Path, diags: Diagnostics):
+    text = read_text(path, diags)  # inside the course, and UTF-8
+    if text is None:
+        return None
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
         diags.error(
             path, getattr(e, "lineno", 1), "artifact-malformed", f"invalid JSON: {e}"
         )

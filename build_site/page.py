@@ -10,6 +10,7 @@ as it goes, so every error in it is found, but the writer will not write it.
 from __future__ import annotations
 
 import difflib
+import posixpath
 import re
 import textwrap
 from collections.abc import Callable
@@ -346,12 +347,14 @@ def _code(page: _Page, d: Directive) -> str | None:
     if found is None:
         return None
     key, region, path = found
+    # shown, and so pinned, even when its same-as fails below: that error is the
+    # one to fix, not an orphan pin in regions.lock
+    page.shown.setdefault(key, (region, md, d.line))
     same_as = None
     if options:
         same_as = _same_as(page, region, options[0].removeprefix(REUSE_OPTION), d)
         if same_as is None:
             return None
-    page.shown.setdefault(key, (region, md, d.line))
     named = "#" in key
     first, last = (
         (region.first_line + 1, region.last_line - 1)
@@ -394,7 +397,9 @@ def _region(
             md,
             d.line,
             "file-missing",
-            f"{file} does not exist in {diags.rel(ch.folder)}/",
+            f"{file} is a folder of {diags.rel(ch.folder)}/, not a file"
+            if path.is_dir()
+            else f"{file} does not exist in {diags.rel(ch.folder)}/",
         )
         return None
     if path not in page.files:
@@ -430,7 +435,13 @@ def _same_as(page: _Page, region: Region, source: str, d: Directive) -> dict | N
     diags, md = page.diags, page.chapter.md_path
     name, _, target = source.partition("/")
     chapters = {c.name: c for c in page.course.chapters}
-    if name not in chapters or name == page.chapter.name or "#" not in target:
+    file, _, region_name = target.partition("#")
+    if (
+        name not in chapters
+        or name == page.chapter.name
+        or not region_name  # a region by name: never the whole file
+        or posixpath.normpath(file) != file  # one spelling, the one its anchor has
+    ):
         others = ", ".join(c for c in chapters if c != page.chapter.name) or "none"
         diags.error(
             md,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import http.server
+import stat
 import threading
 import time
 from pathlib import Path
@@ -35,8 +36,13 @@ def snapshot(paths: list[Path]) -> dict[str, tuple[float, int]]:
     for base in paths:
         files = [base] if base.is_file() else (base.rglob("*") if base.is_dir() else [])
         for f in files:
-            if f.is_file() and "__pycache__" not in f.parts:
+            if "__pycache__" in f.parts:
+                continue
+            try:
                 st = f.stat()
+            except OSError:  # removed between the listing and now (a training run's
+                continue  # temp file): it is not there to rebuild from
+            if stat.S_ISREG(st.st_mode):
                 seen[str(f)] = (st.st_mtime, st.st_size)
     return seen
 
@@ -61,8 +67,23 @@ class ServeError(Exception):
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    """Serves site/ and nothing else: a path that cannot name a file (a NUL byte) is
+    400, and one whose links lead out of site/ is 404, as if it were not there."""
+
     def log_message(self, format, *args):  # noqa: A002 - the stdlib's signature
         pass
+
+    def send_head(self):
+        try:
+            path = Path(self.translate_path(self.path))
+            inside = path.resolve().is_relative_to(Path(self.directory).resolve())
+        except ValueError:
+            self.send_error(400, "a path here names a file of the site")
+            return None
+        if not inside:
+            self.send_error(404, "File not found")
+            return None
+        return super().send_head()
 
 
 def serve(
@@ -75,6 +96,13 @@ def serve(
     """Serve until interrupted (or until `stop` is set, for tests)."""
     root = root.resolve()
     site_dir = site_dir.resolve()
+    for source in watched(root):
+        if site_dir.is_relative_to(source.resolve()):
+            raise ServeError(
+                f"--site-dir {site_dir} is inside {source}, which serve watches: each "
+                "build would change the sources and start the next; choose a folder "
+                "outside it"
+            )
     handler = functools.partial(_QuietHandler, directory=str(site_dir))
     try:  # before the build: a port in use is said at once
         server = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)

@@ -12,6 +12,7 @@ element type, its env fingerprint; the run record's format; the curve's columns.
 
 from __future__ import annotations
 
+from common.envs import robot_for_spec
 from common.formats import actor_onnx, run_record
 
 MAX_ACTOR_BYTES = 64 * 2**20
@@ -25,10 +26,13 @@ evaluated every 1,000 steps has a curve of about 300 KB)."""
 
 def manifest(spec: dict, run: dict | None) -> dict:
     """The player manifest's `yours` entry for env `spec` and the reference `run`
-    (its run.json, or None)."""
+    (its run.json, or None): a dropped run is judged by the robot's Outcome, the
+    same measure the builder reads the committed run by."""
+    outcome = robot_for_spec(spec).outcome
     return {
         "actor": actor_onnx.contract(spec),
-        "run": run_record.contract(),
+        "run": run_record.contract(outcome.measure),
+        "outcome": {"noun": outcome.noun, "unit": outcome.unit},
         "max_bytes": {"actor": MAX_ACTOR_BYTES, "text": MAX_TEXT_BYTES},
         "reference": None
         if run is None

@@ -118,3 +118,66 @@ def test_a_sweep_script_that_is_no_training_script_is_not_run(tmp_path, script):
         "training script of the repository: give its path from the repository "
         "root, e.g. chapters/ch2.2_sac/sac.py\n"
     )
+
+
+@pytest.mark.parametrize(
+    "drawn, says",
+    [
+        (
+            "'<svg role=\"img\"><title>t</title><desc>d</desc><script>x()</script></svg>'",
+            "returned a poster with '<script': a poster draws, it runs nothing",
+        ),
+        (
+            "'<svg role=\"img\"><title>t</title><desc>d</desc></svg><img src=x onerror=y>'",
+            'returned no poster: one <svg role="img"> element with a <title> and a '
+            "<desc> (build_site/svg.py shell() makes one), and nothing after it",
+        ),
+        (
+            "'<svg role=\"img\"><title>t</title><desc>d</desc>' + ' ' * 2_000_000 + '</svg>'",
+            "returned 2000052 characters, more than a poster's 2000000",
+        ),
+    ],
+    ids=["F16-script", "F16-after", "F15-huge"],
+)
+def test_a_poster_is_checked_as_the_builders_own_are(course, drawn, says):
+    """A chapter's figure draws a poster as build_site/svg.py's are: one <svg
+    role="img"> with its title and desc, no script, of a poster's size (issue 38, F15,
+    F16); anything else is one error at its svg(), and nothing is published."""
+    add_module(
+        course,
+        HOOKS + f"def load(p, t, d, s):\n    return {{}}\ndef svg(d):\n    return {drawn}\n",
+        shown=True,
+    )
+    assert errors(course) == [
+        f"{EXTRA}:4: error[figure-module]: svg() of the rob3 figure {says} (for "
+        f"`::: figure rob3` at {MD}:{len((course / MD).read_text().splitlines())})"
+    ]
+
+
+@pytest.mark.parametrize(
+    "kinds, says",
+    [
+        (
+            "{'mass_scales': 5}",
+            "KINDS['mass_scales'] is int 5: a kind is a name of "
+            "common/formats/kinds.py, a mapping of them, or a list of one",
+        ),
+        (
+            "{'mass_scales': ['no-such-kind']}",
+            "KINDS['mass_scales'][0] is 'no-such-kind', which is no kind: use one of "
+            "common/formats/kinds.py's (",
+        ),
+    ],
+    ids=["F31-a-number", "F32-unknown-kind"],
+)
+def test_a_modules_kinds_are_checked_at_its_kinds(course, kinds, says):
+    """KINDS is checked where it is written, as a format's are (issue 38, F31, F32),
+    not found wanting later as a value of no kind."""
+    add_module(
+        course,
+        'NAME = "rob3"; FILE = "robustness.json"; MAKE = "robustness.py"\n'
+        f"KINDS = {kinds}\n"
+        "def load(p, t, d, s):\n    return {}\ndef svg(d):\n    return ''\n",
+    )
+    [found] = errors(course)
+    assert found.startswith(f"{EXTRA}:2: error[figure-module]: {says}"), found

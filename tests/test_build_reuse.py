@@ -70,6 +70,8 @@ def test_a_source_that_is_not_another_chapters_region_is_refused(course):
         "same-as=ch9_missing/walk.py#policy",
         "same-as=ch1_fixture/walk.py#policy",  # itself
         "same-as=ch0_fixture/walk.py",  # a whole file, not a region
+        "same-as=ch0_fixture/walk.py#",  # nor with an empty name (issue 38, S11)
+        "same-as=ch0_fixture/./walk.py#policy",  # one spelling: its anchor's (S18)
     ):
         line = reuse(course, f"::: code walk.py#policy {option}")
         assert any(
@@ -94,3 +96,35 @@ def test_a_missing_source_region_or_a_stray_option_is_named(course):
         x.startswith(f"{SECOND}/chapter.md:{line}: error[directive-args]: ")
         for x in report_lines(course)
     )
+
+
+def test_a_folder_named_as_a_file_is_called_a_folder(course):
+    """A folder is not "missing" (issue 38, S14, F05): the error says what it is."""
+    line = reuse(course, "::: code walk.py#policy same-as=ch0_fixture/exercises#policy")
+    assert (
+        f"{SECOND}/chapter.md:{line}: error[file-missing]: exercises is a folder of "
+        f"{CHAPTER}/, not a file"
+    ) in report_lines(course)
+    meta = course / CHAPTER / "meta.yaml"
+    meta.write_text(meta.read_text().replace("[robustness_page.py]", "[exercises]"))
+    assert any(
+        x.endswith(
+            "error[file-missing]: figures[0]: exercises is a folder of "
+            f"{CHAPTER}/, not a Python file"
+        )
+        for x in report_lines(course)
+    )
+
+
+def test_a_failing_same_as_leaves_its_pin_alone(course):
+    """The panel is still shown: a same-as that fails is that one error, not also a
+    `lock-orphan` telling the author to remove its region's pin (issue 38, S22)."""
+    reuse(course)
+    diags, _ = write.lock(course)
+    assert not diags.failed(), diags.report()
+    md = course / SECOND / "chapter.md"
+    md.write_text(md.read_text().replace("ch0_fixture/walk.py#policy", "ch9/walk.py#policy"))
+    found = report_lines(course)
+    assert [x.split(": ")[1] for x in found if ": error[" in x] == [
+        "error[reuse-source]"
+    ], found

@@ -1,7 +1,7 @@
 """course.yaml's publishing keys are checked: `site_branch` is a valid branch name,
 never a default branch (pages.yml force-pushes the site there), never null or a list;
-an unknown key is an error naming the nearest known one (issue 38: C08, C09, C10,
-C11, C18)."""
+an unknown key is an error naming the nearest known one; a course lists chapters
+(issue 38: C05, C08, C09, C10, C11, C18)."""
 
 from __future__ import annotations
 
@@ -61,3 +61,14 @@ def test_a_site_branch_of_its_own_is_used(course):
 
     set_branch(course, "site/pages")
     assert write.check(course).items == []
+
+
+def test_a_course_of_no_chapters_is_refused(course):
+    """An empty `chapters:` would publish an empty site (issue 38, C05)."""
+    text = (course / "course.yaml").read_text()
+    start = text.index("chapters:")
+    (course / "course.yaml").write_text(text[:start] + "chapters: []\n")
+    assert report_lines(course) == [
+        "course.yaml:6: error[schema]: chapters is empty: list the folders under "
+        "chapters/ to publish, in reading order"
+    ]

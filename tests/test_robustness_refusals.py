@@ -68,18 +68,33 @@ def test_every_folder_is_checked_before_any_is_measured(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    "flags",
+    "flags, said",
     [
-        ["--mass_scales", "nan"],
-        ["--shove_scales", "inf"],
-        ["--shove_scales", "0", "NaN"],
+        (["--mass_scales", "nan"], "--mass_scales must be finite and > 0 (got [nan])"),
+        (["--shove_scales", "inf"], "--shove_scales must be finite and >= 0 (got [inf])"),
+        (
+            ["--shove_scales", "0", "NaN"],
+            "--shove_scales must be finite and >= 0 (got [0.0, nan])",
+        ),
+        (["--episodes", "0"], "--episodes must be at least 1 (got 0)"),
+        (["--at_step", "-1"], "--at_step must be at least 0 (got -1)"),
     ],
 )
-def test_scales_that_are_not_finite_are_refused(tmp_path, capsys, flags):
+def test_a_flag_out_of_its_range_is_named(tmp_path, capsys, flags, said):
+    """One line naming the flag and its rule, not every rule (issue 38, R04)."""
     folder = a_run_folder(tmp_path / "run")
-    assert _refusal(capsys, "--artifacts", str(folder), *flags) == (
-        "--episodes must be at least 1, --at_step at least 0, mass scales finite "
-        "and > 0, shove scales finite and >= 0"
+    assert _refusal(capsys, "--artifacts", str(folder), *flags) == said
+
+
+def test_a_run_of_another_robot_is_refused_as_such(tmp_path, capsys):
+    """A pendulum run (chapter 2.2's) is not measured on the quadruped's grid, and the
+    refusal says so (issue 38, R02)."""
+    folder = a_run_folder(tmp_path / "run")
+    record = json.loads((REPO_ROOT / "policies/ch2.2_sac/run.json").read_text())
+    (folder / "run.json").write_text(json.dumps(record))
+    assert _refusal(capsys, "--artifacts", str(folder), *ONE_CELL) == (
+        f"{folder}/run.json: not a quadruped run (it was trained on "
+        "common/envs/pendulum); robustness.py measures the quadruped's runs"
     )
 
 

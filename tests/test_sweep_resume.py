@@ -124,3 +124,24 @@ def test_the_plan_says_all_done_only_when_every_file_is_there(finished, capsys):
     (finished[2].out_dir / "walk_actor.onnx").unlink()
     assert sweep.main([*args, "--dry-run"]) == 0
     assert "sweep: 3 runs (2 already done)" in capsys.readouterr().out
+
+
+def test_a_record_naming_a_file_outside_its_run_is_not_finished(finished):
+    """A run is finished by the files in its own folder: a record whose snapshot
+    points at ../../../etc/hostname, with that file's sha256, vouches for nothing
+    (issue 38, W25)."""
+    outside = finished[0].out_dir.parents[2] / "elsewhere"
+    outside.write_bytes(b"host\n")
+    path = finished[0].out_dir / "run.json"
+    record = json.loads(path.read_text())
+    rel = "../../../elsewhere"
+    assert (finished[0].out_dir / rel).resolve() == outside.resolve()
+    record["snapshots"][0]["onnx"] = rel
+    record["snapshots"][0]["sha256"]["onnx"] = hashlib.sha256(b"host\n").hexdigest()
+    path.write_text(json.dumps(record))
+    prepared = sweep.prepare(finished, resume=True)
+    assert (finished[0], False) in prepared.todo
+    assert (
+        f"  t/seed0: not finished: its run.json lists {rel}, missing or changed "
+        "since the run; training it again"
+    ) in prepared.plan_text().splitlines()

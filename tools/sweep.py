@@ -514,9 +514,10 @@ def finished_record(run: Run) -> tuple[dict | None, str | None]:
     if not all(isinstance(record.get(k), dict) for k in ("args", "sha256")):
         return None, "its run.json is not a readable run record (no args or sha256)"
     bad = sorted(
-        rel
+        str(rel)
         for rel, digest in named.items()
-        if not (run.out_dir / rel).is_file()
+        if not _inside(run.out_dir, rel)
+        or not (run.out_dir / rel).is_file()
         or _sha((run.out_dir / rel).read_bytes()) != digest
     )
     if bad:
@@ -524,6 +525,16 @@ def finished_record(run: Run) -> tuple[dict | None, str | None]:
             f"its run.json lists {', '.join(bad)}, missing or changed since the run"
         )
     return record, None
+
+
+def _inside(out_dir: Path, rel: object) -> bool:
+    """Whether a file the record names lies in the run's folder, links followed: a
+    record naming ../../etc/hostname vouches for nothing of the run."""
+    return (
+        isinstance(rel, str)
+        and not Path(rel).is_absolute()
+        and (out_dir / rel).resolve().is_relative_to(out_dir.resolve())
+    )
 
 
 def same_flags(run: Run, record: dict, config: dict) -> None:

@@ -185,6 +185,7 @@
 
   // -- run.json and training_curve.csv
   // -------------------------------------------------------
+  var DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
   function parseCurve(name, text, rules) {
     var lines = text.split(/\r?\n/);
     while (lines.length && lines[lines.length - 1] === "") lines.pop();
@@ -224,7 +225,9 @@
           row[column] = low === "true" || low === "1";
           return;
         }
-        var value = text === "" ? NaN : Number(text);
+        // a decimal number, as Python's float() reads the file (JS's Number() would
+        // also take 0x10, 0b1 and 0o7)
+        var value = DECIMAL.test(text) ? Number(text) : NaN;
         if (!isFinite(value))
           throw new Refusal(
             name +
@@ -267,7 +270,7 @@
           JSON.stringify(format) +
           ")"
       );
-    var final = run.final && run.final.forward_distance;
+    var final = run.final && run.final[rules.measure];
     if (
       !run.args ||
       typeof run.args !== "object" ||
@@ -563,16 +566,24 @@
       );
       return Promise.resolve();
     }
-    var job;
-    if (found.record || found.curve) job = this.drawRun(found);
-    else job = this.playActor(found.actors[0], null);
+    var job = Promise.resolve().then(function () {
+      return found.record || found.curve
+        ? self.drawRun(found)
+        : self.playActor(found.actors[0], null);
+    });
     return job.catch(function (e) {
       self.refuse(e);
     });
   };
 
+  /* The file's text; a file too large or empty is a rejected promise, never a throw:
+   * every refusal reaches take()'s one catch. */
   Yours.prototype.readText = function (entry) {
-    this.tooLarge(entry, this.rules.max_bytes.text);
+    try {
+      this.tooLarge(entry, this.rules.max_bytes.text);
+    } catch (e) {
+      return Promise.reject(e);
+    }
     return entry.file.text();
   };
 
@@ -594,18 +605,24 @@
       var rows =
         texts[1] === null ? null : parseCurve(found.curve.path, texts[1], rules);
       var total = record ? record.total_steps : rows[rows.length - 1][rules.increasing];
+      var measure = rules.measure,
+        outcome = self.rules.outcome;
       var points = rows
         ? rows.map(function (r) {
             return {
               step: r.step,
-              mean: r.forward_distance_mean,
-              sd: r.episodes > 1 ? r.forward_distance_sd : 0,
+              mean: r[measure + "_mean"],
+              sd: r.episodes > 1 ? r[measure + "_sd"] : 0,
               label:
                 "your run, step " +
                 fmtSteps(r.step) +
-                ": mean forward distance " +
-                r.forward_distance_mean.toFixed(3) +
-                " m over " +
+                ": mean " +
+                outcome.noun +
+                " " +
+                r[measure + "_mean"].toFixed(3) +
+                " " +
+                outcome.unit +
+                " over " +
                 r.episodes +
                 " held-out starts",
             };
@@ -613,8 +630,8 @@
         : [
             {
               step: record.total_steps,
-              mean: record.final.forward_distance.mean,
-              sd: record.final.episodes > 1 ? record.final.forward_distance.sd : 0,
+              mean: record.final[measure].mean,
+              sd: record.final.episodes > 1 ? record.final[measure].sd : 0,
               label:
                 "your run's final evaluation, step " + fmtSteps(record.total_steps),
             },

@@ -132,18 +132,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--at_step", type=int, default=100, help="control step of the shove")
     a = p.parse_args(argv)
-    scales = [*a.mass_scales, *a.shove_scales]
-    if (
-        a.episodes < 1
-        or a.at_step < 0
-        or not all(math.isfinite(x) for x in scales)
-        or min(a.mass_scales) <= 0
-        or min(a.shove_scales) < 0
-    ):
-        p.error(
-            "--episodes must be at least 1, --at_step at least 0, mass scales finite "
-            "and > 0, shove scales finite and >= 0"
-        )
+    if (problem := flag_problem(a)) is not None:
+        p.error(problem)
     argv_used = sys.argv[1:] if argv is None else argv
     folders = (
         [Path(f) if Path(f).is_absolute() else REPO / f for f in a.artifacts]
@@ -166,6 +156,30 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def flag_problem(a: argparse.Namespace) -> str | None:
+    """The first flag out of its range, named with its rule; None when all hold."""
+    rules = [
+        ("--episodes", a.episodes >= 1, "at least 1", a.episodes),
+        ("--at_step", a.at_step >= 0, "at least 0", a.at_step),
+        (
+            "--mass_scales",
+            all(math.isfinite(x) and x > 0 for x in a.mass_scales),
+            "finite and > 0",
+            a.mass_scales,
+        ),
+        (
+            "--shove_scales",
+            all(math.isfinite(x) and x >= 0 for x in a.shove_scales),
+            "finite and >= 0",
+            a.shove_scales,
+        ),
+    ]
+    for flag, holds, rule, value in rules:
+        if not holds:
+            return f"{flag} must be {rule} (got {value})"
+    return None
+
+
 class NotTheRun(Exception):
     """A folder whose run record is unreadable, or whose actor is not the one it
     records: a grid measured on it would be dated by a file it never measured."""
@@ -180,6 +194,11 @@ def run_record(folder: Path) -> dict:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise NotTheRun(f"{path}: not a readable run record ({e})") from None
+    if (env := other_env(record)) is not None:
+        raise NotTheRun(
+            f"{path}: not a quadruped run (it was trained on common/envs/{env}); "
+            "robustness.py measures the quadruped's runs"
+        )
     problems = validate_record(record)
     if problems:
         raise NotTheRun(f"{path}: not a run record: {problems[0]}")
@@ -191,6 +210,18 @@ def run_record(folder: Path) -> dict:
             f"recorded {recorded[:12]}): restore that run's actor or retrain"
         )
     return record
+
+
+def other_env(record) -> str | None:
+    """The env package other than the quadruped's whose code the record hashes, if
+    any (a pendulum run's record names common/envs/pendulum/)."""
+    code = record.get("sha256") if isinstance(record, dict) else None
+    envs = {
+        Path(k).parts[2]
+        for k in (code if isinstance(code, dict) else {})
+        if isinstance(k, str) and k.startswith("common/envs/") and len(Path(k).parts) > 3
+    }
+    return next(iter(sorted(envs - {"quadruped"})), None)
 
 
 def measure_folder(

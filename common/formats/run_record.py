@@ -139,18 +139,22 @@ PLACEMENT_ARGS = ("seed", "out", "resume", "fresh", "threads")
 trained: left out of the flags in which a run differs from another."""
 
 
-def contract() -> dict:
+def contract(measure: str) -> dict:
     """What a reader's run folder holds, as data for the checker in the page (the
-    player's "Your run", build_site/yours.py): the record's format and file name, the
-    curve's file and columns (which are integers, which booleans, which must increase),
-    where snapshots live, and the args that are no part of what was trained."""
+    player's "Your run", build_site/yours.py), for a run judged by `measure` (its
+    robot's Outcome): the record's format and file name, the measure its final
+    evaluation leads with, the curve's file and columns (which are integers, which
+    booleans, which must increase), where snapshots live, and the args that are no
+    part of what was trained."""
+    columns = curve_columns(measure)
     return {
         "format": FORMAT,
         "file": FILE,
+        "measure": measure,
         "curve_file": CURVE_FILE,
-        "curve_columns": list(CURVE_COLUMNS),
-        "int_columns": [c for c in INT_COLUMNS if c in CURVE_COLUMNS],
-        "bool_columns": [c for c in BOOL_COLUMNS if c in CURVE_COLUMNS],
+        "curve_columns": list(columns),
+        "int_columns": [c for c in INT_COLUMNS if c in columns],
+        "bool_columns": [c for c in BOOL_COLUMNS if c in columns],
         "increasing": CURVE_KEY,
         "snapshot_folder": f"{SNAPSHOTS_DIR}/{SNAPSHOT_PREFIX}",
         "placement_args": list(PLACEMENT_ARGS),

@@ -124,7 +124,22 @@ def bad_files(folder: Path, spec: dict) -> dict[str, Path]:
     record = folder / "old-record" / R.FILE
     record.parent.mkdir()
     record.write_text(json.dumps({"format": "zero2robot-run/1"}), encoding="utf-8")
+    empty_curve = folder / "empty-curve" / R.CURVE_FILE
+    empty_record = folder / "empty-record" / R.FILE
+    huge_curve = folder / "huge-curve" / R.CURVE_FILE
+    for path in (empty_curve, empty_record, huge_curve):
+        path.parent.mkdir()
+        path.write_bytes(b"")
+    with open(huge_curve, "wb") as f:  # sparse, as the huge actor
+        f.truncate(17 * 2**20)
+    hex_curve = folder / "hex-number" / R.CURVE_FILE
+    hex_curve.parent.mkdir()
+    write_curve(hex_curve, [dict(curve_rows()[0], forward_distance_mean="0x10")])
     return {
+        "hex number": hex_curve,
+        "empty curve": empty_curve,
+        "empty record": empty_record,
+        "very large curve": huge_curve,
         "not an ONNX": not_onnx,
         "another width": tiny_actor(
             folder / "narrow" / "walk_actor.onnx", spec, 1, 1, obs_dim=10

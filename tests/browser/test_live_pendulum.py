@@ -425,3 +425,26 @@ def test_a_curve_point_plays_that_snapshots_swing_up_recorded_and_live(
     )
     err = np.abs(np.array(trace) - np.array(recorded["angle"][1:])).max()
     assert err < 1e-6, f"the snapshot's live angle parts by {err:.1e} rad"
+
+
+@pytest.mark.parametrize(
+    "names", [["run.json", "training_curve.csv"], ["training_curve.csv"]]
+)
+def test_chapter_2_2s_own_run_is_drawn_on_its_page(new_page, balancing, names):
+    """The page's "Your own run" judges a dropped run by the robot's Outcome, the
+    measure the builder reads the committed run by (seconds upright here, not metres
+    walked): chapter 2.2's own run.json and training_curve.csv are drawn on chapter
+    2.2's page (issue 38, Y20, Y20b)."""
+    page, _ = new_page(reduced_motion="reduce")
+    open_player(page, balancing["url"])
+    committed = REPO_ROOT / "policies" / "ch2.2_sac"
+    page.set_input_files(
+        '[data-act="yours-files"]', [str(committed / n) for n in names]
+    )
+    page.wait_for_function(
+        "() => ['drawn', 'refused'].includes("
+        "document.querySelector('.z2r-player').dataset.yoursState)"
+    )
+    line = page.inner_text(".z2r-yours-status")
+    assert page.get_attribute(".z2r-player", "data-yours-state") == "drawn", line
+    assert page.locator(".tc-yours-legend").count() == 1

@@ -174,6 +174,18 @@ def test_bad_files_get_one_line_and_the_reference_keeps_working(
             'run.json: not a zero2robot-run/2 record (format is "zero2robot-run/1")'
         ),
         "empty": "walk_actor.onnx: the file is empty",
+        # a run file too large or empty is refused in one line too (issue 38: Y07,
+        # Y23, Y24), not an uncaught error with no word
+        # what Python's float() refuses, the page refuses (issue 38, Y12c)
+        "hex number": (
+            "training_curve.csv:2: forward_distance_mean must be a finite number, "
+            "got '0x10'"
+        ),
+        "empty curve": "training_curve.csv: the file is empty",
+        "empty record": "run.json: the file is empty",
+        "very large curve": (
+            "training_curve.csv: 17.0 MB, more than the 16.0 MB this page reads"
+        ),
         "very large": "walk_actor.onnx: 65.0 MB, more than the 64.0 MB this page reads",
     }
     assert set(expected) == set(files["bad"])
