@@ -1,8 +1,9 @@
 """A chapter's own figure (meta.yaml `figures`, build_site/chapter_figures.py): the
 builder names none, caches its poster under a key that covers the module's code, and
 turns every mistake in it into one line at the file and line to blame. The fixture
-chapter shows chapter 2.5's robustness grid through a link to its module; a test that
-edits the module first gives the copy a file of its own."""
+chapter shows chapter 2.5's robustness grid through a link to its module, which a copy
+of the course gets as a file of its own (the builder runs no module from outside the
+course)."""
 
 from __future__ import annotations
 
