@@ -307,7 +307,9 @@ def measure(
 MAX_SVG_CHARS = 2_000_000
 """The largest poster a chapter's figure may draw: the course's are tens of
 kilobytes; a page carries every poster inline."""
-_UNSAFE = re.compile(r"<\s*(script|foreignObject|iframe|object|embed)\b|\son\w+\s*=|javascript:", re.I)
+_UNSAFE = re.compile(
+    r"<\s*(script|foreignObject|iframe|object|embed)\b|\son\w+\s*=|javascript:", re.I
+)
 """What no poster carries: a script, embedded HTML, an event handler attribute."""
 
 
@@ -333,7 +335,9 @@ def svg_problem(svg: str) -> str | None:
             "<desc> (build_site/svg.py shell() makes one), and nothing after it"
         )
     if (m := _UNSAFE.search(text)) is not None:
-        return f"returned a poster with {m[0].strip()!r}: a poster draws, it runs nothing"
+        return (
+            f"returned a poster with {m[0].strip()!r}: a poster draws, it runs nothing"
+        )
     return None
 
 
@@ -356,9 +360,14 @@ def poster(
             raise _Reported
         problem = svg_problem(svg)
         if problem is not None:
-            line = getattr(getattr(fig.module.svg, "__code__", None), "co_firstlineno", 1)
+            line = getattr(
+                getattr(fig.module.svg, "__code__", None), "co_firstlineno", 1
+            )
             diags.error(
-                fig.path, line, CODE, f"svg() of the {fig.name} figure {problem} ({during})"
+                fig.path,
+                line,
+                CODE,
+                f"svg() of the {fig.name} figure {problem} ({during})",
             )
             raise _Reported
         return svg

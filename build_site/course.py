@@ -220,7 +220,8 @@ def load_course(root: Path, diags: Diagnostics) -> Course | None:
                 path,
                 line,
                 "path-escapes",
-                f"{CHAPTERS_DIR}/{name} links to {folder.resolve()}, outside the course",
+                f"{CHAPTERS_DIR}/{name} links to {folder.resolve()}, "
+                "outside the course",
             )
             continue
         if not (folder / "chapter.md").is_file():
@@ -242,7 +243,9 @@ def _unknown_keys(path: Path, data: dict, diags: Diagnostics) -> None:
         if key in COURSE_KEYS:
             continue
         near = difflib.get_close_matches(str(key), COURSE_KEYS, n=1)
-        hint = f"did you mean `{near[0]}`?" if near else f"it has {', '.join(COURSE_KEYS)}"
+        hint = (
+            f"did you mean `{near[0]}`?" if near else f"it has {', '.join(COURSE_KEYS)}"
+        )
         diags.error(
             path,
             line_of(data, key),
@@ -275,7 +278,8 @@ def _site_branch(path: Path, data: dict, diags: Diagnostics) -> str:
             line,
             "schema",
             f"site_branch {branch} is a default branch: the site is force-pushed "
-            f"there, replacing its history; use a branch of its own, e.g. {SITE_BRANCH}",
+            "there, replacing its history; use a branch of its own, e.g. "
+            f"{SITE_BRANCH}",
         )
         return SITE_BRANCH
     return branch

@@ -63,7 +63,8 @@ def run_author_code(
         return out
     except _TimeUp as e:
         raise AuthorCodeFailed(
-            _blame(e, path, fallback_line), f"was stopped after {limit:g} s, its time limit"
+            _blame(e, path, fallback_line),
+            f"was stopped after {limit:g} s, its time limit",
         ) from None
     except SystemExit as e:
         raise AuthorCodeFailed(

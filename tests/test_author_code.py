@@ -18,13 +18,19 @@ from common import author_code
 META = f"{CHAPTER}/meta.yaml"
 MD = f"{CHAPTER}/chapter.md"
 EXTRA = f"{CHAPTER}/m.py"
+HEAD = '<svg role="img"><title>t</title><desc>d</desc>'
+"""A poster's opening, as build_site/svg.py's shell() writes one."""
 HOOKS = 'NAME = "rob3"; FILE = "robustness.json"; MAKE = "robustness.py"; KINDS = {}\n'
 
 
 def add_module(root: Path, text: str, shown: bool = False) -> None:
     """A second figure module in the fixture chapter, `::: figure rob3` on the page
     when `shown`."""
-    edit(root / META, "figures: [robustness_page.py]", "figures: [robustness_page.py, m.py]")
+    edit(
+        root / META,
+        "figures: [robustness_page.py]",
+        "figures: [robustness_page.py, m.py]",
+    )
     (root / EXTRA).write_text(text, encoding="utf-8")
     if shown:
         with (root / MD).open("a", encoding="utf-8") as f:
@@ -76,7 +82,9 @@ def test_a_module_that_never_ends_is_stopped_at_the_time_limit(course, monkeypat
 def test_an_svg_that_exits_is_one_error_at_its_line(course):
     add_module(
         course,
-        HOOKS + "def load(p, t, d, s):\n    return {}\ndef svg(d):\n    raise SystemExit(3)\n",
+        HOOKS
+        + "def load(p, t, d, s):\n    return {}\n"
+        + "def svg(d):\n    raise SystemExit(3)\n",
         shown=True,
     )
     found = errors(course)
@@ -89,7 +97,8 @@ def test_an_svg_that_exits_is_one_error_at_its_line(course):
 def test_a_load_that_returns_none_without_a_word_is_an_error(course):
     add_module(
         course,
-        HOOKS + "def load(p, t, d, s):\n    return None\ndef svg(d):\n    return '<svg/>'\n",
+        HOOKS
+        + "def load(p, t, d, s):\n    return None\ndef svg(d):\n    return '<svg/>'\n",
         shown=True,
     )
     assert errors(course)[0] == (
@@ -124,16 +133,16 @@ def test_a_sweep_script_that_is_no_training_script_is_not_run(tmp_path, script):
     "drawn, says",
     [
         (
-            "'<svg role=\"img\"><title>t</title><desc>d</desc><script>x()</script></svg>'",
+            f"'{HEAD}<script>x()</script></svg>'",
             "returned a poster with '<script': a poster draws, it runs nothing",
         ),
         (
-            "'<svg role=\"img\"><title>t</title><desc>d</desc></svg><img src=x onerror=y>'",
+            f"'{HEAD}</svg><img src=x onerror=y>'",
             'returned no poster: one <svg role="img"> element with a <title> and a '
             "<desc> (build_site/svg.py shell() makes one), and nothing after it",
         ),
         (
-            "'<svg role=\"img\"><title>t</title><desc>d</desc>' + ' ' * 2_000_000 + '</svg>'",
+            f"'{HEAD}' + ' ' * 2_000_000 + '</svg>'",
             "returned 2000052 characters, more than a poster's 2000000",
         ),
     ],
@@ -145,7 +154,8 @@ def test_a_poster_is_checked_as_the_builders_own_are(course, drawn, says):
     F16); anything else is one error at its svg(), and nothing is published."""
     add_module(
         course,
-        HOOKS + f"def load(p, t, d, s):\n    return {{}}\ndef svg(d):\n    return {drawn}\n",
+        HOOKS
+        + f"def load(p, t, d, s):\n    return {{}}\ndef svg(d):\n    return {drawn}\n",
         shown=True,
     )
     assert errors(course) == [

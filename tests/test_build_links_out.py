@@ -14,7 +14,7 @@ from build_site import write
 
 
 def link_out(course, rel, tmp_path):
-    """Move the course's `rel` outside the course and leave a link to it in its place."""
+    """Move the course's `rel` outside the course, leaving a link to it in its place."""
     inside = course / rel
     outside = tmp_path / "outside" / inside.name
     outside.parent.mkdir(exist_ok=True)
@@ -37,7 +37,8 @@ def test_a_file_linked_from_outside_the_course_is_not_read(course, tmp_path, rel
     outside = link_out(course, rel, tmp_path)
     found = report_lines(course)
     assert (
-        f"{rel}:1: error[path-escapes]: links to {outside.resolve()}, outside the course"
+        f"{rel}:1: error[path-escapes]: links to {outside.resolve()}, "
+        "outside the course"
     ) in found, found
 
 
@@ -55,7 +56,11 @@ def test_a_figure_module_linked_from_outside_is_not_run(course, tmp_path):
     ran = tmp_path / "ran"
     evil = tmp_path / "evil_fig.py"
     evil.write_text(f"open({str(ran)!r}, 'w').write('ran')\n", encoding="utf-8")
-    edit(course / f"{CHAPTER}/meta.yaml", "[robustness_page.py]", "[robustness_page.py, m.py]")
+    edit(
+        course / f"{CHAPTER}/meta.yaml",
+        "[robustness_page.py]",
+        "[robustness_page.py, m.py]",
+    )
     (course / f"{CHAPTER}/m.py").symlink_to(evil)
     found = [d.format() for d in write.check(course).errors()]
     assert (

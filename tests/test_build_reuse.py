@@ -123,7 +123,9 @@ def test_a_failing_same_as_leaves_its_pin_alone(course):
     diags, _ = write.lock(course)
     assert not diags.failed(), diags.report()
     md = course / SECOND / "chapter.md"
-    md.write_text(md.read_text().replace("ch0_fixture/walk.py#policy", "ch9/walk.py#policy"))
+    md.write_text(
+        md.read_text().replace("ch0_fixture/walk.py#policy", "ch9/walk.py#policy")
+    )
     found = report_lines(course)
     assert [x.split(": ")[1] for x in found if ": error[" in x] == [
         "error[reuse-source]"

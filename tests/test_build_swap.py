@@ -73,9 +73,12 @@ def test_a_folder_named_like_an_old_site_but_without_the_marker_is_left_alone(
     (elsewhere / ".site.old-backup" / "f").write_text("x\n", encoding="utf-8")
     for _ in range(2):
         assert cli.main(["build", "--root", str(course)]) == 0
-        assert cli.main(
-            ["build", "--root", str(course), "--site-dir", str(elsewhere / "site")]
-        ) == 0
+        assert (
+            cli.main(
+                ["build", "--root", str(course), "--site-dir", str(elsewhere / "site")]
+            )
+            == 0
+        )
     assert (notes / "todo.md").read_text(encoding="utf-8") == "draft\n"
     assert (elsewhere / ".site.old-backup" / "f").read_text(encoding="utf-8") == "x\n"
     assert (course / "site" / write.MARKER).is_file()

@@ -34,7 +34,10 @@ def test_a_default_branch_is_refused_as_the_site_branch(course, branch):
     [
         ("null", "NoneType"),
         ("[a, b]", "LineList"),
-        ("'x\" onmouseover=\"alert(1) ../../main'", "'x\" onmouseover=\"alert(1) ../../main'"),
+        (
+            "'x\" onmouseover=\"alert(1) ../../main'",
+            "'x\" onmouseover=\"alert(1) ../../main'",
+        ),
         ("'-f'", "'-f'"),
         ("a..b", "'a..b'"),
     ],

@@ -143,7 +143,9 @@ def test_check_judges_what_the_readers_run_command_wrote(tmp_path, script):
         )
         assert run.returncode == 0, run.stdout + run.stderr
         record = json.loads((out / "seed0" / "run.json").read_text(encoding="utf-8"))
-        assert record["args"]["out"] == f"runs/{name}/seed0"  # as the reader's Run wrote it
+        assert (
+            record["args"]["out"] == f"runs/{name}/seed0"
+        )  # as the reader's Run wrote it
         [judged] = exercise_runs.finished_runs(spec)
         assert judged["out_dir"] == out / "seed0"
     finally:

@@ -26,7 +26,9 @@ def laughs(first: str, indent: str = "") -> list[str]:
 def test_a_course_yaml_of_aliases_is_refused_at_once(course):
     text = (course / "course.yaml").read_text(encoding="utf-8")
     lines = [*laughs("x0"), "more: [*a8]"]
-    (course / "course.yaml").write_text(text + "\n".join(lines) + "\n", encoding="utf-8")
+    (course / "course.yaml").write_text(
+        text + "\n".join(lines) + "\n", encoding="utf-8"
+    )
     found = report_lines(course)
     assert len(found) == 1 and found[0].startswith("course.yaml:"), found
     assert found[0].endswith(
@@ -69,7 +71,9 @@ def test_an_out_template_asking_for_a_huge_width_is_one_line(tmp_path, capsys, w
 
 
 def test_a_grid_of_too_many_runs_is_refused_before_it_is_expanded(tmp_path, capsys):
-    keys = "".join(f"  k{i}: [{', '.join(str(v) for v in range(40))}]\n" for i in range(5))
+    keys = "".join(
+        f"  k{i}: [{', '.join(str(v) for v in range(40))}]\n" for i in range(5)
+    )
     err = _sweep_error(capsys, tmp_path, "grid:\n" + keys)
     assert err == (
         "the sweep has 102400000 runs (its grid's values crossed, times its seeds); "

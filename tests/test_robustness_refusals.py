@@ -71,7 +71,10 @@ def test_every_folder_is_checked_before_any_is_measured(tmp_path, capsys):
     "flags, said",
     [
         (["--mass_scales", "nan"], "--mass_scales must be finite and > 0 (got [nan])"),
-        (["--shove_scales", "inf"], "--shove_scales must be finite and >= 0 (got [inf])"),
+        (
+            ["--shove_scales", "inf"],
+            "--shove_scales must be finite and >= 0 (got [inf])",
+        ),
         (
             ["--shove_scales", "0", "NaN"],
             "--shove_scales must be finite and >= 0 (got [0.0, nan])",

@@ -66,7 +66,9 @@ def test_a_file_removed_while_the_sources_are_scanned_is_skipped(tmp_path, monke
     # listed and found to be a file, then removed before its stat (a training run's
     # temp file renamed away)
     monkeypatch.setattr(Path, "rglob", lambda self, p: [*real_rglob(self, p), gone])
-    monkeypatch.setattr(Path, "is_file", lambda self: self == gone or real_is_file(self))
+    monkeypatch.setattr(
+        Path, "is_file", lambda self: self == gone or real_is_file(self)
+    )
     assert list(serve.snapshot([tmp_path])) == [str(tmp_path / "kept")]
 
 

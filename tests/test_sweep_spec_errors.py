@@ -76,7 +76,8 @@ def test_a_prefix_of_a_flag_is_no_flag(capsys, argv):
 def test_a_sweep_file_setting_a_seed_prefix_is_refused(tmp_path, capsys):
     spec = tmp_path / "w08.yaml"
     spec.write_text(
-        "name: w08\nscript: chapters/ch2.2_sac/sac.py\nset:\n  se: 7\n", encoding="utf-8"
+        "name: w08\nscript: chapters/ch2.2_sac/sac.py\nset:\n  se: 7\n",
+        encoding="utf-8",
     )
     assert _sweep_error(capsys, str(spec)) == (
         "sweep: error: run w08/seed0: sac.py rejects its flags: unrecognized "

@@ -115,7 +115,7 @@ INTERRUPTED = 130
 """walk.py's exit code after SIGINT or SIGTERM, once its checkpoint is written."""
 SPEC_KEYS = ("name", "script", "seeds", "set", "grid", "out")
 SCRIPT_CALLS = ("parse_config", "file_hashes")
-"""What a training script defines for the sweep: its flags' parser, its code's hashes."""
+"""What a training script defines for the sweep: its flag parser, its code's hashes."""
 MAX_RUNS = 1000
 """The most runs one sweep expands to: a grid of 40 values in 5 keys is 10^8 runs,
 never meant."""
@@ -338,7 +338,8 @@ def load_spec(path: Path) -> Spec:
         raise fail(
             twice.start_mark.line + 1,
             "sweep-key",
-            f"duplicate key {twice.value!r}: YAML would silently keep only the last one",
+            f"duplicate key {twice.value!r}: YAML would silently keep only the last "
+            "one",
         )
     for key in data:
         if key not in SPEC_KEYS:

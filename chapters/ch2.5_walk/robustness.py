@@ -219,7 +219,9 @@ def other_env(record) -> str | None:
     envs = {
         Path(k).parts[2]
         for k in (code if isinstance(code, dict) else {})
-        if isinstance(k, str) and k.startswith("common/envs/") and len(Path(k).parts) > 3
+        if isinstance(k, str)
+        and k.startswith("common/envs/")
+        and len(Path(k).parts) > 3
     }
     return next(iter(sorted(envs - {"quadruped"})), None)
 
