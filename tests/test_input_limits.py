@@ -65,9 +65,9 @@ def test_a_sweep_grid_of_aliases_is_refused_at_once(tmp_path, capsys):
 def test_an_out_template_asking_for_a_huge_width_is_one_line(tmp_path, capsys, width):
     err = _sweep_error(capsys, tmp_path, f'out: "runs/{{seed:>{width}}}"\n')
     assert err == (
-        f"error: out template 'runs/{{seed:>{width}}}': TooLarge('{{seed:>{width}}} "
-        "asks for a width over 1000') (it may use {root}, {name}, {grid} and {seed})"
-    ).removeprefix("error: ")
+        f"out template 'runs/{{seed:>{width}}}': {{seed:>{width}}} asks for a width "
+        "over 1000"
+    )
 
 
 def test_a_grid_of_too_many_runs_is_refused_before_it_is_expanded(tmp_path, capsys):

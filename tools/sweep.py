@@ -283,6 +283,8 @@ def grid_runs(
             fields = {"root": root, "name": name, "grid": label, "seed": int(seed)}
             try:
                 first, *rest = checked_format(out, **fields).split("/")
+            except TooLarge as e:
+                raise SpecError(f"out template {out[:60]!r}: {e}") from None
             except (KeyError, IndexError, ValueError) as e:
                 raise SpecError(
                     f"out template {out!r}: {e!r} (it may use {{root}}, {{name}}, "
