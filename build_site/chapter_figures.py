@@ -22,7 +22,9 @@ from one file of a run folder, and defines (like an MkDocs hook module, by name)
 
 A module is run afresh on every build, so `serve` shows an edit at once; its source is
 part of its poster's cache key, with FILE's bytes and the builder's own poster code. A
-module that is missing, lacks a name or raises is one error, at the line to blame.
+module that is missing, lacks a name, raises, exits or runs past its time limit
+(common/author_code.py) is one error, at the line to blame; one linked from outside the
+course is never run.
 """
 
 from __future__ import annotations
@@ -31,16 +33,17 @@ import ast
 import importlib.util
 import os
 import re
-import traceback
 import types
 from dataclasses import dataclass
 from pathlib import Path
 
+from common.author_code import AuthorCodeFailed, run_author_code
 from common.diagnostics import Diagnostics
+from common.formats import kinds
 
 from .derived import DERIVED
 from .figures import FIGURES, FigureCache
-from .sources import line_of, read_text
+from .sources import escapes, line_of, read_text
 from .tables import TABLES, Table
 
 CODE = "figure-module"
@@ -93,15 +96,24 @@ class ChapterFigure:
         raised, what went wrong."""
         fn = getattr(self.module, hook)
         defined = getattr(getattr(fn, "__code__", None), "co_firstlineno", 1)
+        told = len(diags.items)
         try:
-            out = fn(*args)
-        except Exception as e:  # noqa: BLE001 - an author's code may raise anything
+            out = run_author_code(self.path, fn, args, defined)
+        except AuthorCodeFailed as e:
             diags.error(
                 self.path,
-                _blame(e, self.path, defined),
+                e.line,
                 CODE,
-                f"{hook}() of the {self.name} figure raised "
-                f"{type(e).__name__}: {e} ({during})",
+                f"{hook}() of the {self.name} figure {e.message[:300]} ({during})",
+            )
+            return None
+        if out is None and hook == "load" and len(diags.items) == told:
+            diags.error(
+                self.path,
+                defined,
+                CODE,
+                f"load() of the {self.name} figure returned None without reporting "
+                f"why through diags ({during})",
             )
             return None
         if not isinstance(out, returns):
@@ -124,14 +136,6 @@ class Measured:
     """What load() returned: the values `NAME` / `seeds[i].NAME`, what svg() draws."""
     raw: bytes
     """The file's text, for the poster's cache key."""
-
-
-def _blame(e: BaseException, path: Path, fallback: int) -> int:
-    """The line of `path` nearest to where `e` was raised (the deepest frame in it)."""
-    frames = [
-        f for f in traceback.extract_tb(e.__traceback__) if f.filename == str(path)
-    ]
-    return frames[-1].lineno if frames and frames[-1].lineno else fallback
 
 
 def load_modules(
@@ -171,7 +175,10 @@ def load_modules(
                 meta_path,
                 where,
                 "file-missing",
-                f"figures[{i}]: {rel} does not exist in {diags.rel(folder)}/",
+                f"figures[{i}]: {rel} is a folder of {diags.rel(folder)}/, not a "
+                "Python file"
+                if path.is_dir()
+                else f"figures[{i}]: {rel} does not exist in {diags.rel(folder)}/",
             )
             continue
         fig = _run_module(path, diags)
@@ -193,6 +200,11 @@ def load_modules(
 def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
     """The module at `path`, run, with the hooks it must define; None after reporting
     why it cannot be used."""
+    if escapes(diags.root, path):
+        diags.error(
+            path, 1, "path-escapes", f"links to {path.resolve()}, outside the course"
+        )
+        return None
     source = path.read_bytes()
     module = types.ModuleType(f"chapter_figure:{path.stem}")
     module.__file__ = str(path)
@@ -202,14 +214,9 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
         diags.error(path, e.lineno or 1, CODE, f"not Python: {e.msg}")
         return None
     try:
-        exec(code, module.__dict__)
-    except Exception as e:  # noqa: BLE001 - an author's code may raise anything
-        diags.error(
-            path,
-            _blame(e, path, 1),
-            CODE,
-            f"running it raised {type(e).__name__}: {e}",
-        )
+        run_author_code(path, exec, (code, module.__dict__))
+    except AuthorCodeFailed as e:
+        diags.error(path, e.line, CODE, f"running it {e.message[:300]}")
         return None
     wrong = [
         name
@@ -225,6 +232,10 @@ def _run_module(path: Path, diags: Diagnostics) -> ChapterFigure | None:
             f"{', '.join(FUNCTIONS)} and optionally table; this one lacks or mistypes "
             f'{", ".join(wrong)} (docs/authoring.md, "A figure of your own chapter")',
         )
+        return None
+    if (problem := kinds_problem(module.KINDS, "KINDS")) is not None:
+        line = _line_of_name(source, "KINDS")
+        diags.error(path, line, CODE, problem)
         return None
     if not _NAME.match(module.NAME) or module.NAME in TAKEN:
         diags.error(
@@ -283,6 +294,40 @@ def _imported(source: bytes, package: str | None) -> set[str]:
     return names | parents
 
 
+def kinds_problem(decl, where: str) -> str | None:
+    """Why `decl` is not a declaration of kinds as a format's KINDS is (a kind of
+    common/formats/kinds.py, or its spread, at each leaf; a mapping by key; a list of
+    one declaration for every item), or None."""
+    if isinstance(decl, str):
+        if decl in kinds.KINDS or decl.removeprefix(kinds.SPREAD) in kinds.KINDS:
+            return None
+        return (
+            f"{where} is {decl[:40]!r}, which is no kind: use one of "
+            f"common/formats/kinds.py's ({', '.join(kinds.KINDS)})"
+        )
+    if isinstance(decl, dict):
+        for key, inner in decl.items():
+            if not isinstance(key, str):
+                return f"{where} has the key {key!r}: a key is a field's name"
+            if (problem := kinds_problem(inner, f"{where}[{key!r}]")) is not None:
+                return problem
+        return None
+    if isinstance(decl, list) and len(decl) == 1:
+        return kinds_problem(decl[0], f"{where}[0]")
+    return (
+        f"{where} is {type(decl).__name__} {str(decl)[:40]}: a kind is a name of "
+        "common/formats/kinds.py, a mapping of them, or a list of one"
+    )
+
+
+def _line_of_name(source: bytes, name: str) -> int:
+    """The first line of the module that assigns `name` (1 when none does)."""
+    for i, line in enumerate(source.decode("utf-8", "replace").splitlines(), 1):
+        if line.lstrip().startswith(f"{name} ") or line.startswith(f"{name}="):
+            return i
+    return 1
+
+
 def measure(
     fig: ChapterFigure,
     folder: Path,
@@ -311,6 +356,43 @@ def measure(
     return loaded[key]
 
 
+MAX_SVG_CHARS = 2_000_000
+"""The largest poster a chapter's figure may draw: the course's are tens of
+kilobytes; a page carries every poster inline."""
+_UNSAFE = re.compile(
+    r"<\s*(script|foreignObject|iframe|object|embed)\b|\son\w+\s*=|javascript:", re.I
+)
+"""What no poster carries: a script, embedded HTML, an event handler attribute."""
+
+
+def svg_problem(svg: str) -> str | None:
+    """Why `svg` is not a poster as the builder's own are (build_site/svg.py's shell:
+    one <svg role="img"> element with its <title> and <desc>, nothing after it, no
+    script), or None."""
+    if len(svg) > MAX_SVG_CHARS:
+        return f"returned {len(svg)} characters, more than a poster's {MAX_SVG_CHARS}"
+    text = svg.strip()
+    head = text[: text.find(">") + 1]
+    if not (
+        text.startswith("<svg")
+        and text.endswith("</svg>")
+        and text.count("<svg") == text.count("</svg>")
+        and text.rfind("</svg>") == len(text) - len("</svg>")
+        and 'role="img"' in head
+        and "<title" in text
+        and "<desc" in text
+    ):
+        return (
+            'returned no poster: one <svg role="img"> element with a <title> and a '
+            "<desc> (build_site/svg.py shell() makes one), and nothing after it"
+        )
+    if (m := _UNSAFE.search(text)) is not None:
+        return (
+            f"returned a poster with {m[0].strip()!r}: a poster draws, it runs nothing"
+        )
+    return None
+
+
 class _Reported(Exception):
     """svg() failed and said so: nothing to cache."""
 
@@ -327,6 +409,18 @@ def poster(
     def draw() -> str:
         svg = fig.call("svg", (measured.data,), diags, during, str)
         if svg is None:
+            raise _Reported
+        problem = svg_problem(svg)
+        if problem is not None:
+            line = getattr(
+                getattr(fig.module.svg, "__code__", None), "co_firstlineno", 1
+            )
+            diags.error(
+                fig.path,
+                line,
+                CODE,
+                f"svg() of the {fig.name} figure {problem} ({during})",
+            )
             raise _Reported
         return svg
 
