@@ -185,6 +185,7 @@
 
   // -- run.json and training_curve.csv
   // -------------------------------------------------------
+  var DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
   function parseCurve(name, text, rules) {
     var lines = text.split(/\r?\n/);
     while (lines.length && lines[lines.length - 1] === "") lines.pop();
@@ -224,7 +225,9 @@
           row[column] = low === "true" || low === "1";
           return;
         }
-        var value = text === "" ? NaN : Number(text);
+        // a decimal number, as Python's float() reads the file (JS's Number() would
+        // also take 0x10, 0b1 and 0o7)
+        var value = DECIMAL.test(text) ? Number(text) : NaN;
         if (!isFinite(value))
           throw new Refusal(
             name +
@@ -267,7 +270,7 @@
           JSON.stringify(format) +
           ")"
       );
-    var final = run.final && run.final.forward_distance;
+    var final = run.final && run.final[rules.measure];
     if (
       !run.args ||
       typeof run.args !== "object" ||
@@ -346,16 +349,12 @@
     );
   };
   /* points: [{step, mean, sd, label, key?}]; a point with a key plays that policy. */
-  Overlay.prototype.draw = function (points, legend, onChoose) {
-    var self = this;
-    [
-      this.svg.querySelector(".tc-yours"),
-      this.svg.parentNode.querySelector(".tc-yours-legend"),
-    ].forEach(function (old) {
-      if (old) old.remove();
-    });
+  Overlay.prototype.draw = function (points, onChoose) {
+    var self = this,
+      old = this.svg.querySelector(".tc-yours");
+    if (old) old.remove();
     var g = svgEl("g", { class: "tc-yours" });
-    var clipId = "tc-yours-clip";
+    var clipId = this.svg.id + "-yours-clip"; // one per drawing of the curve
     var defs = svgEl("defs", {}),
       clip = svgEl("clipPath", { id: clipId });
     clip.appendChild(
@@ -406,22 +405,6 @@
         })
       );
     g.appendChild(plot);
-    var cut = points.length - shown.length;
-    // the label goes under the poster, where it cannot cover the reference's drawing
-    var caption = document.createElement("p");
-    caption.className = "tc-yours-legend";
-    caption.textContent =
-      legend +
-      (cut
-        ? " (" +
-          cut +
-          " evaluation" +
-          (cut > 1 ? "s" : "") +
-          " past step " +
-          fmtSteps(this.xMax) +
-          " not drawn)"
-        : "");
-    this.svg.parentNode.insertBefore(caption, this.svg.nextSibling);
     shown.forEach(function (p) {
       var cy = Math.max(self.top, Math.min(self.bottom, self.y(p.mean)));
       var point = svgEl("g", { class: "tc-yours-point" });
@@ -563,25 +546,60 @@
       );
       return Promise.resolve();
     }
-    var job;
-    if (found.record || found.curve) job = this.drawRun(found);
-    else job = this.playActor(found.actors[0], null);
+    var job = Promise.resolve().then(function () {
+      return found.record || found.curve
+        ? self.drawRun(found)
+        : self.playActor(found.actors[0], null);
+    });
     return job.catch(function (e) {
       self.refuse(e);
     });
   };
 
+  /* The file's text; a file too large or empty is a rejected promise, never a throw:
+   * every refusal reaches take()'s one catch. */
   Yours.prototype.readText = function (entry) {
-    this.tooLarge(entry, this.rules.max_bytes.text);
+    try {
+      this.tooLarge(entry, this.rules.max_bytes.text);
+    } catch (e) {
+      return Promise.reject(e);
+    }
     return entry.file.text();
   };
+
+  /* The legend of the reader's curve, under the poster's drawings (where it cannot
+   * cover the reference's), saying how many evaluations lie past the plot's last step
+   * and were not drawn. */
+  function writeLegend(last, legend, points) {
+    var figure = last.parentNode,
+      old = figure.querySelector(".tc-yours-legend");
+    if (old) old.remove();
+    var xMax = Number(last.dataset.xMax),
+      cut = points.filter(function (p) {
+        return p.step > xMax;
+      }).length;
+    var caption = document.createElement("p");
+    caption.className = "tc-yours-legend";
+    caption.textContent =
+      legend +
+      (cut
+        ? " (" +
+          cut +
+          " evaluation" +
+          (cut > 1 ? "s" : "") +
+          " past step " +
+          fmtSteps(xMax) +
+          " not drawn)"
+        : "");
+    figure.insertBefore(caption, last.nextSibling);
+  }
 
   /* The run's curve over the reference's, its actors as points. */
   Yours.prototype.drawRun = function (found) {
     var self = this,
       rules = this.rules.run;
-    var svg = document.getElementById("training-curve-svg");
-    if (!svg)
+    var svgs = window.Z2RPlayer.curveDrawings();
+    if (!svgs.length)
       return Promise.reject(
         new Refusal("This page has no training curve to draw your run on.")
       );
@@ -594,18 +612,24 @@
       var rows =
         texts[1] === null ? null : parseCurve(found.curve.path, texts[1], rules);
       var total = record ? record.total_steps : rows[rows.length - 1][rules.increasing];
+      var measure = rules.measure,
+        outcome = self.rules.outcome;
       var points = rows
         ? rows.map(function (r) {
             return {
               step: r.step,
-              mean: r.forward_distance_mean,
-              sd: r.episodes > 1 ? r.forward_distance_sd : 0,
+              mean: r[measure + "_mean"],
+              sd: r.episodes > 1 ? r[measure + "_sd"] : 0,
               label:
                 "your run, step " +
                 fmtSteps(r.step) +
-                ": mean forward distance " +
-                r.forward_distance_mean.toFixed(3) +
-                " m over " +
+                ": mean " +
+                outcome.noun +
+                " " +
+                r[measure + "_mean"].toFixed(3) +
+                " " +
+                outcome.unit +
+                " over " +
                 r.episodes +
                 " held-out starts",
             };
@@ -613,8 +637,8 @@
         : [
             {
               step: record.total_steps,
-              mean: record.final.forward_distance.mean,
-              sd: record.final.episodes > 1 ? record.final.forward_distance.sd : 0,
+              mean: record.final[measure].mean,
+              sd: record.final.episodes > 1 ? record.final[measure].sd : 0,
               label:
                 "your run's final evaluation, step " + fmtSteps(record.total_steps),
             },
@@ -631,12 +655,15 @@
         self.actors[point.key] = { actor: a, total: total };
       });
       var legend = "Dashed, with its band: your run, " + self.describeRun(record) + ".";
-      new Overlay(svg).draw(points, legend, function (key) {
-        var own = self.actors[key];
-        self.playActor(own.actor, own.total).catch(function (e) {
-          self.refuse(e);
+      svgs.forEach(function (svg) {
+        new Overlay(svg).draw(points, function (key) {
+          var own = self.actors[key];
+          self.playActor(own.actor, own.total).catch(function (e) {
+            self.refuse(e);
+          });
         });
       });
+      writeLegend(svgs[svgs.length - 1], legend, points);
       self.root.dataset.yoursCurve = String(points.length);
       self.say(
         "Your run (" +
