@@ -316,6 +316,17 @@ class Snapshot:
     rollout: dict
 
 
+def lone_actor(artifacts_dir: Path) -> str | None:
+    """A folder whose run record names no actor (a test's hand-made chapter): its
+    one `<program>_actor.onnx`, or None when it holds none or several."""
+    names = [
+        p.name
+        for p in artifacts_dir.glob(f"*{actor_onnx.SUFFIX}")
+        if actor_onnx.NAME_RULE.fullmatch(p.name)
+    ]
+    return names[0] if len(names) == 1 else None
+
+
 def read_run(artifacts_dir: Path) -> dict | None:
     """The run's record, run.json, or None for a folder without one."""
     run_path = artifacts_dir / "run.json"
@@ -382,7 +393,7 @@ def player_context(
     )
     rollout_path = artifacts_dir / rollout_format.FILE
     run = read_run(artifacts_dir)
-    actor = run_record.actor_file(run) if run else None
+    actor = (run_record.actor_file(run) if run else None) or lone_actor(artifacts_dir)
     onnx_path = artifacts_dir / (actor or f"<program>{actor_onnx.SUFFIX}")
     if not onnx_path.is_file():
         raise PlayerDataError(

@@ -167,7 +167,7 @@ def test_a_run_measures_the_held_out_starts_and_vouches_for_every_file(sac, whol
     at = {s: [int(r["seed"]) for r in evals if int(r["step"]) == s] for s in (3, 6)}
     assert at[EVERY] == seeds[:2] and at[TOTAL] == seeds
     assert [int(r["start"]) for r in evals if int(r["step"]) == EVERY] == [0, 1]
-    assert set(record["baselines"]) == set(sac.baseline_summaries(seeds))
+    assert set(record["baselines"]) == set(sac.measures(cfg).baselines(seeds))
     assert all(b["episodes"] == len(seeds) for b in record["baselines"].values())
 
     # the hero: the chapter's rule among the curve's starts, ranked among the final's

@@ -376,19 +376,20 @@ def test_scrub_and_restart(new_page, server, artifacts):
     """The recording's scrubber shows the step it is dragged to, paused; Restart plays
     from step 0; in Live, Restart is Reset (the seed's start, playing)."""
     rollout = artifacts[CHAPTER]["rollout"]
+    step = rollout["steps"] * 2 // 3  # well inside the episode, however long it is
     page, _ = new_page(reduced_motion="reduce")
     player = open_player(page, f"{server}/{CHAPTER}/index.html")
-    page.fill('[data-act="scrub"]', "137")
+    page.fill('[data-act="scrub"]', str(step))
     page.dispatch_event('[data-act="scrub"]', "input")
-    assert player.get_attribute("data-step") == "137"
+    assert player.get_attribute("data-step") == str(step)
     assert player.get_attribute("data-state") == "paused"
-    want = rollout["torso_x"][137] - rollout["torso_x"][0]
+    want = rollout["torso_x"][step] - rollout["torso_x"][0]
     # (recorded poses are baked in millimetres)
     assert float(player.get_attribute("data-distance")) == pytest.approx(want, abs=5e-4)
     page.click('[data-act="restart"]')
     assert player.get_attribute("data-state") == "playing"
     page.wait_for_function(
-        "() => Number(document.querySelector('.z2r-player').dataset.step) < 137"
+        f"() => Number(document.querySelector('.z2r-player').dataset.step) < {step}"
     )
 
     go_live(page)

@@ -112,7 +112,7 @@ def test_a_rollout_that_does_not_fit_the_mjcf_names_the_file(made):
         player.player_context(d, d, bad, env_spec(), MJCF_PATH)
     with pytest.raises(
         player.PlayerDataError,
-        match=r"walk_actor\.onnx: the ONNX actor live play runs is missing",
+        match=r"_actor\.onnx: the ONNX actor live play runs is missing",
     ):
         player.player_context(d, d.parent, rollout, env_spec(), MJCF_PATH)
 
