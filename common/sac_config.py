@@ -16,6 +16,10 @@ from common import flags
 from common.flags import AT_LEAST_0, AT_LEAST_1, POSITIVE, SEED, UNIT, flag
 from common.memory import check_fits
 
+TRAINING_SEEDS = (2**31, 2**32)
+"""Training resets draw their seeds from here; held-out starts (eval_seed + i) live
+below 2**31, so no training episode ever starts where an evaluation does."""
+
 
 @dataclass
 class SACConfig:

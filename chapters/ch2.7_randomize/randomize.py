@@ -48,7 +48,7 @@ from common.envs.quadruped.env import servo_delay
 from common.envs.quadruped.evaluate import evaluate_many
 from common.flags import default, flag
 from common.provenance import code_hashes
-from common.sac_config import SACConfig, parse_sac_config
+from common.sac_config import TRAINING_SEEDS, SACConfig, parse_sac_config
 from common.training_run import Measures, TrainingRun
 from common.training_script import (
     pick_device,
@@ -58,9 +58,7 @@ from common.training_script import (
     set_threads,
 )
 
-ENV_DIR = REPO / "common" / "envs" / "quadruped"
-TRAINING_SEEDS = (2**31, 2**32)
-"""Training resets draw their seeds from here; held-out starts live below 2**31."""
+ENV_DIR = Path(quadruped.__file__).parent
 NON_NEGATIVE: flags.Valid = (
     lambda v: math.isfinite(v) and v >= 0,
     "a finite number of at least 0",
@@ -82,14 +80,13 @@ class Config(SACConfig):
     seed: int = default(
         0, "seeds torch, the replay sampling, every training reset and every draw"
     )
-    total_steps: int = default(60_000)
     hidden_dim: int = default(256)
     gamma: float = default(0.99, "discount per control step (0.02 s)")
+    # chapter 2.5's budget, so the two gaits differ only in what training drew
+    total_steps: int = default(60_000)
     learning_starts: int = default(5_000)
     eval_every: int = default(5_000)
-    threads: int = default(
-        2, "torch CPU threads, capped at the cores present (0: one per core)"
-    )
+    threads: int = default(2, "torch CPU threads (0: one per core); 2 on 2 cores")
     out: str = default("policies/ch2.7_randomize")
     friction_min: float = flag(0.5, "floor friction, lowest draw", POSITIVE)
     friction_max: float = flag(1.25, "floor friction, highest draw", POSITIVE)
