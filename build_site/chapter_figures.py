@@ -141,8 +141,8 @@ class Measured:
 def load_modules(
     folder: Path, meta: dict, meta_path: Path, diags: Diagnostics
 ) -> tuple[dict[str, ChapterFigure], bool]:
-    """The figure modules meta.yaml's `figures` names (paths in the chapter `folder`),
-    by figure name, and whether every one could be used; each problem reported at its
+    """The figure modules meta.yaml's `figures` names (paths in the chapter `folder`,
+    or another chapter's module beside it), by figure name, and whether every one could be used; each problem reported at its
     line."""
     paths = meta.get("figures")
     if paths is None:
@@ -161,13 +161,19 @@ def load_modules(
     for i, rel in enumerate(paths):
         where = line_of(paths, i, line)
         path = Path(os.path.normpath(folder / rel))
-        # the folder's own files, by name (a link may share another chapter's module)
-        if Path(rel).is_absolute() or not path.is_relative_to(folder):
+        # the folder's own modules, or another chapter's (../ch2.5_walk/x.py): a
+        # figure drawn the same way for two chapters is one module, not a copy
+        if (
+            Path(rel).is_absolute()
+            or not path.is_relative_to(folder.parent)
+            or (not path.is_relative_to(folder) and path.suffix != ".py")
+        ):
             diags.error(
                 meta_path,
                 where,
                 "path-escapes",
-                f"figures[{i}]: {rel} is outside the chapter folder",
+                f"figures[{i}]: {rel} is neither in the chapter folder nor another "
+                "chapter's figure module",
             )
             continue
         if not path.is_file():

@@ -588,7 +588,7 @@ def _measured(page: _Page, fig: ChapterFigure, d: Directive) -> Measured | None:
             d.line,
             "artifact-missing",
             f"`::: {d.name} {fig.name}` needs {page.diags.rel(path)}: "
-            f"make it with `python {page.diags.rel(ch.folder)}/{fig.make}`",
+            f"make it with `python {page.diags.rel(fig.path.parent)}/{fig.make}`",
         )
     return ch.measured.get(fig.name)  # one there but unusable is reported already
 

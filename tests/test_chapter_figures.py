@@ -81,7 +81,18 @@ def _replace_in_module(old: str, new: str):
             ),
             lambda root: (
                 f"{META}:{line_of(root / META, 'figures:')}: error[path-escapes]: "
-                "figures[0]: ../ch1_fixture/chapter.md is outside the chapter folder"
+                "figures[0]: ../ch1_fixture/chapter.md is neither in the chapter "
+                "folder nor another chapter's figure module"
+            ),
+        ),
+        (
+            lambda root: edit(
+                root / META, "[robustness_page.py]", "[../../common/stats.py]"
+            ),
+            lambda root: (
+                f"{META}:{line_of(root / META, 'figures:')}: error[path-escapes]: "
+                "figures[0]: ../../common/stats.py is neither in the chapter "
+                "folder nor another chapter's figure module"
             ),
         ),
         (

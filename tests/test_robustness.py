@@ -281,3 +281,66 @@ def test_by_default_the_script_measures_the_reference_and_its_seeds(tmp_path):
         reference / "seeds" / "seed2",
         reference / "seeds" / "seed10",
     ]
+
+
+def a_chapter_25_copy(dest: Path) -> Path:
+    """A run folder holding chapter 2.5's reference actor and record (seed 0)."""
+    dest.mkdir(parents=True)
+    for name in ("walk_actor.onnx", "run.json"):
+        shutil.copy(CHAPTER_25_RUN / name, dest / name)
+    return dest
+
+
+CHAPTER_25_RUN = REPO_ROOT / "policies" / "ch2.5_walk"
+
+
+def test_before_adds_the_same_seeds_earlier_actor_as_a_third_grid(tmp_path):
+    """--before measures an earlier run's actor beside the folder's own: the same actor
+    on both sides gives the same cells, and the page draws three panels, the earlier
+    one named by its chapter."""
+    script = robustness_script()
+    folder = a_chapter_25_copy(tmp_path / "after")
+    args = ["--episodes", "2", "--mass_scales", "1.0", "--shove_scales", "0", "2"]
+    before = str(CHAPTER_25_RUN)
+    assert script.main(["--artifacts", str(folder), "--before", before, *args]) == 0
+    path = folder / "robustness.json"
+    page = chapter_module("robustness_page")
+    diags = Diagnostics(REPO_ROOT)
+    measured = page.load(path, path.read_text(encoding="utf-8"), diags, None)
+    assert measured is not None and not diags.items, diags.report()
+    assert measured["policies"]["before"] == measured["policies"]["learned"]
+    assert measured["before_actor"]["path"] == "policies/ch2.5_walk/walk_actor.onnx"
+    svg = page.svg(measured)
+    assert svg.count('class="robustness-panel"') == 3
+    assert "learned in ch2.5_walk" in svg and "learned here" in svg
+    rows = page.table(measured).rows
+    assert {r[0] for r in rows} == {"learned here", "learned in ch2.5_walk", "trot"}
+
+
+def test_before_must_pair_each_folder_with_the_same_seeds_run(tmp_path, capsys):
+    script = robustness_script()
+    seed2 = a_run_folder(tmp_path / "seed2")  # the fixture's run is seed 2's
+    with pytest.raises(SystemExit) as e:
+        script.main(["--artifacts", str(seed2), "--before", str(CHAPTER_25_RUN)])
+    assert e.value.code == 2
+    assert "is seed 0's run, but" in capsys.readouterr().err
+    assert not (seed2 / "robustness.json").exists()
+    with pytest.raises(SystemExit):
+        script.main(["--artifacts", str(seed2), "--before", str(seed2), str(seed2)])
+    assert "give one per folder" in capsys.readouterr().err
+
+
+def test_a_grid_whose_before_actor_changed_is_stale(tmp_path):
+    folder = a_chapter_25_copy(tmp_path / "after")
+    script = robustness_script()
+    args = ["--episodes", "1", "--mass_scales", "1.0", "--shove_scales", "0"]
+    script.main(["--artifacts", str(folder), "--before", str(CHAPTER_25_RUN), *args])
+    path = folder / "robustness.json"
+    data = json.loads(path.read_text(encoding="utf-8"))
+    data["before_actor"]["sha256"] = "0" * 64
+    text = json.dumps(data, indent=1)
+    diags = Diagnostics(REPO_ROOT)
+    assert chapter_module("robustness_page").load(path, text, diags, None) is not None
+    (warning,) = diags.items
+    assert warning.code == "robustness-stale"
+    assert "policies/ch2.5_walk/walk_actor.onnx" in warning.message

@@ -11,6 +11,8 @@ measured for every training seed's actor, each into its own run folder.
     python chapters/ch2.5_walk/robustness.py  # the reference run and its seeds/seed<N>/
     python chapters/ch2.5_walk/robustness.py --episodes 20 --mass_scales 0.5 1.0 2.0
     python chapters/ch2.5_walk/robustness.py --artifacts policies/ch2.5_walk
+    python chapters/ch2.5_walk/robustness.py --artifacts policies/ch2.7_randomize \
+        --before policies/ch2.5_walk   # chapter 2.5's gait beside chapter 2.7's
 
 Writes <artifacts>/robustness.json for each folder (format zero2robot-robustness/1,
 docs/artifacts.md). The file records the sha256 of the actor and of the env it measured,
@@ -41,7 +43,7 @@ from common.atomic import atomic_write_text  # noqa: E402
 from common.envs.quadruped import QuadrupedEnv, env_spec  # noqa: E402
 from common.envs.quadruped.baselines import make_trot  # noqa: E402
 from common.envs.quadruped.evaluate import evaluate_many  # noqa: E402
-from common.formats.robustness import FILE, FORMAT  # noqa: E402
+from common.formats.robustness import BEFORE, FILE, FORMAT  # noqa: E402
 from common.formats.run_record import validate as validate_record  # noqa: E402
 from common.onnx_policy import onnx_policy  # noqa: E402
 from common.stats import describe  # noqa: E402
@@ -130,6 +132,14 @@ def main(argv: list[str] | None = None) -> int:
         help="multiples of the env spec's shove force",
     )
     p.add_argument("--at_step", type=int, default=100, help="control step of the shove")
+    p.add_argument(
+        "--before",
+        nargs="+",
+        default=None,
+        help="one run folder per --artifacts folder, of the same training seed: its "
+        "actor is measured too, as the grid's `before` policy (chapter 2.7 measures "
+        "chapter 2.5's gaits beside its own)",
+    )
     a = p.parse_args(argv)
     if (problem := flag_problem(a)) is not None:
         p.error(problem)
@@ -139,7 +149,16 @@ def main(argv: list[str] | None = None) -> int:
         if a.artifacts
         else seed_folders(ARTIFACTS)
     )
-    for folder in folders:
+    before = [Path(f) if Path(f).is_absolute() else REPO / f for f in a.before or []]
+    if a.before is not None and len(before) != len(folders):
+        p.error(
+            f"--before names {len(before)} folders for {len(folders)} run folders: "
+            "give one per folder, in the same order"
+        )
+    outside = [f for f in before if not f.resolve().is_relative_to(REPO)]
+    if outside:  # the grid names the actor by its path in the course
+        p.error(f"--before {outside[0]} is outside the course ({REPO})")
+    for folder in folders + before:
         if not (folder / "run.json").is_file():
             p.error(
                 f"{folder / 'run.json'} is missing: train first "
@@ -147,10 +166,18 @@ def main(argv: list[str] | None = None) -> int:
             )
     try:
         records = [run_record(folder) for folder in folders]  # all, before measuring
+        earlier = [run_record(folder) for folder in before]
     except NotTheRun as e:
         p.error(str(e))
-    for folder, record in zip(folders, records, strict=True):
-        measure_folder(folder, record, a, argv_used)
+    for folder, record, old, old_record in zip(folders, records, before, earlier):
+        if old_record["seed"] != record["seed"]:
+            p.error(
+                f"--before {old} is seed {old_record['seed']}'s run, but {folder} is "
+                f"seed {record['seed']}'s: pair each run with the same seed's"
+            )
+    pairs = [(f, r) for f, r in zip(before, earlier)] or [None] * len(folders)
+    for folder, record, pair in zip(folders, records, pairs, strict=True):
+        measure_folder(folder, record, a, argv_used, pair)
     return 0
 
 
@@ -228,9 +255,14 @@ def other_env(record) -> str | None:
 
 
 def measure_folder(
-    folder: Path, record: dict, a: argparse.Namespace, argv_used: list[str]
+    folder: Path,
+    record: dict,
+    a: argparse.Namespace,
+    argv_used: list[str],
+    before: tuple[Path, dict] | None = None,
 ) -> None:
-    """One run's actor and the trot over the grid, into <folder>/robustness.json."""
+    """One run's actor and the trot over the grid, into <folder>/robustness.json, and
+    `before` (an earlier run's folder and record, same seed) as a third policy."""
     onnx_path = folder / record["actor"]
     eval_seed = (
         record["evaluation"]["eval_seed"] if a.eval_seed is None else a.eval_seed
@@ -240,6 +272,9 @@ def measure_folder(
     spec_shove = env_spec()["shove"]
     direction = -1  # backwards, against the gait, as the page's Shove button pushes
     policies = {"learned": onnx_policy(onnx_path), "trot": batched_trot()}
+    if before is not None:
+        before_actor = before[0] / before[1]["actor"]
+        policies[BEFORE] = onnx_policy(before_actor)
     t0 = time.perf_counter()
     grid = {
         name: [
@@ -271,6 +306,12 @@ def measure_folder(
         "shove_scales": a.shove_scales,
         "policies": grid,
     }
+    if before is not None:
+        result["before_actor"] = {
+            "path": before_actor.resolve().relative_to(REPO).as_posix(),
+            "sha256": before[1]["artifact_sha256"][before[1]["actor"]],
+            "seed": before[1]["seed"],
+        }
     atomic_write_text(folder / FILE, json.dumps(result, indent=1) + "\n")
     cells = len(a.mass_scales) * len(a.shove_scales)
     print(

@@ -17,7 +17,6 @@ properties, so the poster follows light and dark mode.
 
 from __future__ import annotations
 
-import bisect
 import hashlib
 import json
 import math
@@ -32,7 +31,8 @@ from build_site.values import format_kind
 from common.diagnostics import Diagnostics
 from common.formats import kinds, run_record
 from common.formats import robustness as grid_format
-from common.formats.robustness import FILE, FORMAT, POLICIES
+from common.formats.robustness import BEFORE, FILE, FORMAT, ORDER, POLICIES
+from common.located_json import line_of, loads_located
 
 # -- what the builder reads (build_site/chapter_figures.py) ----------------------------
 # NAME, FILE (robustness.json, the format's, imported above), MAKE and KINDS here;
@@ -56,45 +56,6 @@ CELL_NUMBERS = (
 _HEX = re.compile(r"^[0-9a-f]{64}$")
 
 
-class _Obj(dict):
-    """A JSON object that knows the line its `{` is on."""
-
-    line = 1
-
-
-class _Arr(list):
-    """A JSON array that knows the line its `[` is on."""
-
-    line = 1
-
-
-def _parse(text: str):
-    """json.loads, except that every object and array carries its line (for errors)."""
-    newlines = [i for i, c in enumerate(text) if c == "\n"]
-
-    def line_at(pos: int) -> int:
-        return bisect.bisect_left(newlines, pos) + 1
-
-    def parse_object(s_and_end, *args):
-        obj, end = json.decoder.JSONObject(s_and_end, *args)
-        out = _Obj(obj)
-        out.line = line_at(s_and_end[1] - 1)
-        return out, end
-
-    def parse_array(s_and_end, scan_once):
-        arr, end = json.decoder.JSONArray(s_and_end, scan_once)
-        out = _Arr(arr)
-        out.line = line_at(s_and_end[1] - 1)
-        return out, end
-
-    decoder = json.JSONDecoder()
-    decoder.parse_object, decoder.parse_array = parse_object, parse_array
-    decoder.scan_once = json.scanner.py_make_scanner(
-        decoder
-    )  # the one that calls the two above
-    return decoder.decode(text)
-
-
 def load(
     path: Path, text: str, diags: Diagnostics, actor_sha256: str | None
 ) -> dict | None:
@@ -103,7 +64,7 @@ def load(
     which stays out of git (None for the reference run, whose actor is beside it)."""
     before = len(diags.errors())
     try:
-        data = _parse(text)
+        data = loads_located(text)
     except json.JSONDecodeError as e:
         diags.error(
             path,
@@ -125,10 +86,6 @@ def _is_number(v) -> bool:
 
 def _is_count(v, least: int) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= least
-
-
-def _line(value, parent) -> int:
-    return getattr(value, "line", None) or getattr(parent, "line", 1)
 
 
 def _check(path: Path, d, diags: Diagnostics) -> None:
@@ -202,16 +159,32 @@ def _check(path: Path, d, diags: Diagnostics) -> None:
                 f"{key} must be increasing finite numbers, {floor}, got {v!r}",
             )
     policies = d.get("policies")
-    if not (isinstance(policies, dict) and set(policies) == set(POLICIES)):
+    allowed = (set(POLICIES), {*POLICIES, BEFORE})
+    if not (isinstance(policies, dict) and set(policies) in allowed):
         got = (
             sorted(policies) if isinstance(policies, dict) else type(policies).__name__
         )
         return bad(
             policies if isinstance(policies, dict) else d,
-            f"policies must hold exactly {' and '.join(POLICIES)}, got {got}",
+            f"policies must hold {' and '.join(POLICIES)} (and {BEFORE}, optionally), "
+            f"got {got}",
+        )
+    actor = d.get("before_actor")
+    if (BEFORE in policies) != (actor is not None) or not (
+        actor is None
+        or isinstance(actor, dict)
+        and isinstance(actor.get("path"), str)
+        and isinstance(actor.get("sha256"), str)
+        and _HEX.match(actor["sha256"])
+        and _is_count(actor.get("seed"), 0)
+    ):
+        return bad(
+            actor if isinstance(actor, dict) else d,
+            f"a grid with a {BEFORE} policy names its actor in before_actor (path, "
+            "sha256, seed), and only such a grid has one",
         )
     if len(axes) == 2:
-        for name in POLICIES:
+        for name in policies:
             _check_grid(path, name, policies[name], policies, axes, k, diags)
 
 
@@ -224,20 +197,20 @@ def _check_grid(path: Path, name: str, rows, parent, axes: dict, k: int, diags) 
     if not (isinstance(rows, list) and len(rows) == len(masses)):
         got = len(rows) if isinstance(rows, list) else type(rows).__name__
         return bad(
-            _line(rows, parent),
+            line_of(rows, parent),
             f" must have one row per mass scale ({len(masses)}), has {got}",
         )
     for i, row in enumerate(rows):
         if not (isinstance(row, list) and len(row) == len(shoves)):
             got = len(row) if isinstance(row, list) else type(row).__name__
             bad(
-                _line(row, rows),
+                line_of(row, rows),
                 f"[{i}] must have one cell per shove scale ({len(shoves)}), has {got}",
             )
             continue
         for j, cell in enumerate(row):
             where = f"[{i}][{j}]"
-            line = _line(cell, row)
+            line = line_of(cell, row)
             if not isinstance(cell, dict):
                 bad(line, f"{where} must be a cell object, got {type(cell).__name__}")
                 continue
@@ -315,6 +288,8 @@ def check_fresh(
         changed.append(f"{diags.rel(actor)} (gone)")
     elif actor_sha256 != grid["policy_sha256"]:
         changed.append(diags.rel(actor))
+    if (before := grid.get("before_actor")) is not None:
+        changed += _before_changed(root, before)
     for rel, recorded in sorted(grid["sha256"].items()):
         p = Path(os.path.normpath(root / rel))
         if Path(rel).is_absolute() or not p.is_relative_to(root):
@@ -337,6 +312,24 @@ def check_fresh(
             f"{', '.join(changed)}. Measure it again ({grid['command']}) and "
             f"commit the new {FILE}",
         )
+
+
+def _before_changed(root: Path, before: dict) -> list[str]:
+    """The `before` policy's actor, if it is not the file the grid measured: the
+    file's own sha256 where it is present, else what its run record names for it (a
+    seed run's actor stays out of git)."""
+    actor = Path(os.path.normpath(root / before["path"]))
+    if Path(before["path"]).is_absolute() or not actor.is_relative_to(root):
+        return [f"{before['path']} (outside the course)"]
+    if actor.is_file():
+        now = hashlib.sha256(actor.read_bytes()).hexdigest()
+    else:
+        try:
+            record = json.loads(actor.with_name(run_record.FILE).read_text("utf-8"))
+            now = record["artifact_sha256"][actor.name]
+        except (OSError, ValueError, KeyError, TypeError):
+            return [f"{before['path']} (gone)"]
+    return [] if now == before["sha256"] else [before["path"]]
 
 
 # -- the poster ------------------------------------------------------------------------
@@ -365,6 +358,8 @@ STYLE = (
     "font-weight:700;font-size:14px}"
     "#robustness-svg .title-trot{fill:var(--z2r-trot,currentColor);font-weight:700;"
     "font-size:14px}"
+    "#robustness-svg .title-before{fill:var(--z2r-before,currentColor);"
+    "font-weight:700;font-size:14px}"
     "</style>"
 )
 """The poster's colours and sizes, once: classes over the --z2r-* variables (light and
@@ -401,12 +396,28 @@ def _cell_svg(x: float, y: float, cell: dict, policy: str) -> str:
     )
 
 
+def policies_of(grid: dict) -> list[str]:
+    """The grid's policies in the order the poster and the table show them."""
+    return [name for name in ORDER if name in grid["policies"]]
+
+
+def title(grid: dict, policy: str) -> str:
+    """A policy's name on the page: `before` by the chapter whose run it is
+    (policies/<chapter>/...), and then `learned` as this run's."""
+    if BEFORE not in grid["policies"] or policy == "trot":
+        return policy
+    if policy == BEFORE:
+        return f"learned in {Path(grid['before_actor']['path']).parts[1]}"
+    return "learned here"
+
+
 def _panel_svg(y0: float, grid: dict, policy: str) -> str:
     masses, shoves = grid["mass_scales"], grid["shove_scales"]
     grid_w = CELL_W * len(shoves)
     parts = [
         f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 16)}" '
-        f'text-anchor="middle" class="title-{policy}">{policy}</text>',
+        f'text-anchor="middle" class="title-{policy}">{escape(title(grid, policy))}'
+        "</text>",
         f'<text x="{n(ROW_LABEL_W + grid_w / 2)}" y="{n(y0 + 33)}" '
         f'text-anchor="middle" class="muted">'
         f"shove (× {grid['shove']['force_n']:g} N)</text>",
@@ -463,29 +474,32 @@ def _legend_svg(y: float, k: int) -> str:
 
 
 def svg(grid: dict) -> str:
-    """Learned above trot: per cell, the share of starts that stay up and their mean
-    distance. Stacked, so it reads at a phone's width with text of 12 px."""
+    """Learned (then an earlier chapter's, where the grid holds one) above trot: per
+    cell, the share of starts that stay up and their mean distance. Stacked, so it reads at a phone's width with text of 12 px."""
     shove, k = grid["shove"], grid["episodes_per_cell"]
     width = ROW_LABEL_W + CELL_W * len(grid["shove_scales"])
     panel_h = TOP_H + CELL_H * len(grid["mass_scales"])
     body = "".join(
         _panel_svg(p * (panel_h + PANEL_GAP), grid, name)
-        for p, name in enumerate(POLICIES)
+        for p, name in enumerate(policies_of(grid))
     )
-    grids_h = len(POLICIES) * panel_h + (len(POLICIES) - 1) * PANEL_GAP
+    count = len(grid["policies"])
+    grids_h = count * panel_h + (count - 1) * PANEL_GAP
     body = STYLE + body + _legend_svg(grids_h + 6, k)
     cells = "; ".join(  # a row per policy and mass: per shove, starts up and distance
-        f"{name}, mass {multiple(row[0]['mass_scale'])}: "
+        f"{title(grid, name)}, mass {multiple(row[0]['mass_scale'])}: "
         + ", ".join(
             f"shove {multiple(c['shove_scale'])} {stays_up(c)} up "
             f"{format_kind(kinds.METRES, c['forward_distance_mean'])}"
             for c in row
         )
-        for name in POLICIES
+        for name in policies_of(grid)
         for row in grid["policies"][name]
     )
     desc = (
-        f"Two grids, learned and trot: torso mass scale down, shove scale across (× "
+        f"{len(grid['policies'])} grids, "
+        f"{', '.join(title(grid, p) for p in policies_of(grid))}: torso mass "
+        f"scale down, shove scale across (× "
         f"{shove['force_n']:g} N for {shove['control_steps']} control steps). "
         f"Each cell is {k} held-out starts, shaded by how many stay up the "
         f"whole episode; each names that count and their mean distance. {cells}."
@@ -508,12 +522,12 @@ def svg(grid: dict) -> str:
 def table(grid: dict) -> Table:
     shove, k = grid["shove"], grid["episodes_per_cell"]
     rows = []
-    for name in POLICIES:
+    for name in policies_of(grid):
         for row in grid["policies"][name]:
             for c in row:
                 rows.append(
                     [
-                        name,
+                        title(grid, name),
                         multiple(c["mass_scale"]),
                         multiple(c["shove_scale"]),
                         f"{stays_up(c)} of {c['episodes']}",

@@ -20,6 +20,8 @@ KINDS = {
     "distance_gap": k.statistics(k.METRES),
     "seeds_balancing": {k.ANY_KEY: k.COUNT},
     "upright_gap": k.statistics(k.DURATION),
+    "shoved": {k.ANY_KEY: AGGREGATE_KINDS},
+    "shoved_up_gap": k.statistics(k.SHARE),
     "minutes": k.MINUTES,
 }
 """The kind of every number of a result (common/formats/kinds.py)."""

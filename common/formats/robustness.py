@@ -10,7 +10,13 @@ from . import kinds as k
 FORMAT = "zero2robot-robustness/1"
 FILE = "robustness.json"
 POLICIES = ("learned", "trot")
-"""The policies a grid measures, in the order the poster shows them."""
+"""The policies every grid measures."""
+BEFORE = "before"
+"""An optional third policy: an earlier chapter's gait of the same training seed
+(robustness.py --before), so one grid holds a policy before and after a change to its
+training, beside the trot. Its file is named by `before_actor`."""
+ORDER = ("learned", BEFORE, "trot")
+"""The order the poster and the table show the policies a grid holds."""
 CELL_KINDS = {
     "mass_scale": k.MULTIPLE,
     "shove_scale": k.MULTIPLE,
@@ -33,5 +39,6 @@ KINDS = {
         "direction": k.NUMBER,
     },
     "policies": {k.ANY_KEY: [[CELL_KINDS]]},
+    "before_actor": {"seed": k.ID},
 }
 """The kind of every number of the grid (common/formats/kinds.py)."""

@@ -109,6 +109,16 @@ ARGS_KINDS = {
     "eval_seed": k.ID,
     "dr_mass_frac": k.TOLERANCE,
     "threads": k.COUNT,
+    # chapter 2.7's randomizer: each parameter's range, drawn per training episode
+    "friction_min": k.NUMBER,
+    "friction_max": k.NUMBER,
+    "mass_min": k.MULTIPLE,
+    "mass_max": k.MULTIPLE,
+    "strength_min": k.MULTIPLE,
+    "strength_max": k.MULTIPLE,
+    "latency_max": k.LENGTH,
+    "shove_every": k.SECONDS,
+    "shove_max": k.MULTIPLE,
 }
 """`args`: the trainer's command-line settings as it parsed them. A trainer's numeric
 flag that a page may show is declared here (the course's trainers share SAC's)."""
