@@ -178,3 +178,23 @@ def test_baselines_json_command_matches_in_process_evaluation(repo_root):
         assert data[name] == stats.summary(), name  # bit-identical across processes
     assert data["trot"]["forward_distance"] >= 1.5 and not data["trot"]["terminated"]
     assert math.isfinite(data["random"]["episode_return"])
+
+
+@pytest.mark.parametrize("robot", ["quadruped", "pendulum"])
+@pytest.mark.parametrize("seed", ["-1", str(2**32)])
+def test_baselines_command_refuses_a_seed_out_of_range_in_one_line(
+    repo_root, robot, seed
+):
+    """BL01, BL02: a seed reset() cannot take is one line naming --seed, exit 2, not
+    the env's traceback."""
+    done = subprocess.run(
+        [sys.executable, "-m", f"common.envs.{robot}.baselines", "--seed", seed],
+        cwd=repo_root,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 2, done.stderr
+    last = done.stderr.strip().splitlines()[-1]
+    assert f"--seed must be in [0, 2**32) (got {seed})" in last
+    assert "Traceback" not in done.stderr and not done.stdout

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from common.atomic import atomic_write_text
+from common.flags import SEED
 from common.formats.rollout import FORMAT
 
 SPEC_VERSION = 1
@@ -69,10 +70,14 @@ def baseline_summaries(baselines: dict, evaluate, seeds: list[int], env) -> dict
 
 def baselines_main(robot: str, run_baselines, format_table, argv=None) -> int:
     """`python -m common.envs.<robot>.baselines [--seed S] [--json]`."""
-    p = argparse.ArgumentParser(description=f"Measure the {robot}'s baselines.")
-    p.add_argument("--seed", type=int, default=0)
+    p = argparse.ArgumentParser(
+        description=f"Measure the {robot}'s baselines.", allow_abbrev=False
+    )
+    p.add_argument("--seed", type=int, default=0, help=f"reset seed, {SEED[1]}")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = p.parse_args(argv)
+    if not SEED[0](args.seed):  # the env's reset would say so in a traceback
+        p.error(f"--seed must be {SEED[1]} (got {args.seed})")
     results = run_baselines(args.seed)
     if args.json:
         print(json.dumps({k: v.summary() for k, v in results.items()}, indent=2))
