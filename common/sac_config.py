@@ -93,7 +93,9 @@ class SACConfig:
     )
     resume: bool = flag(False, "continue from --out's checkpoint.pt")
     fresh: bool = flag(
-        False, "discard an unfinished run's checkpoint in --out and start over"
+        False,
+        "start over in --out: discard an unfinished run's checkpoint, or replace a "
+        "finished run made with other flags",
     )
 
 

@@ -126,12 +126,10 @@ class TrainingRun:
             for s in (signal.SIGINT, signal.SIGTERM)
         }
         try:
-            self.folder = claim(
-                out_path(self.cfg.out, self.root),
-                self.root,
-                self.cfg.resume,
-                self.cfg.fresh,
-            )
+            out = out_path(self.cfg.out, self.root)
+            if not (self.cfg.resume or self.cfg.fresh):
+                refuse_replacing(out, self.cfg, self.root)
+            self.folder = claim(out, self.root, self.cfg.resume, self.cfg.fresh)
         except RunFolderError as e:
             self._restore_handlers()
             raise RunError(str(e)) from None
@@ -375,6 +373,14 @@ class TrainingRun:
             if blob["cuda_rng"] is not None and torch.cuda.is_available():
                 torch.cuda.set_rng_state_all(blob["cuda_rng"])
             self.state = RunState(**blob["state"])
+            step = self.state.step
+            if isinstance(step, bool) or not isinstance(step, int):
+                raise TypeError(f"its step is {step!r}, not a whole number")
+            if not 0 <= step <= self.cfg.total_steps:
+                raise ValueError(
+                    f"its step is {step}, outside this run's 0 to "
+                    f"{self.cfg.total_steps} (--total_steps)"
+                )
             obs = np.asarray(blob["obs"])
         except (KeyError, TypeError, ValueError, RuntimeError, IndexError) as e:
             raise RunError(
@@ -488,12 +494,55 @@ def load_state(part, saved) -> None:
             raise ValueError(
                 f"replay rows of shape {rows.shape}, not {part.table.shape}"
             )
+        size, next_row = saved["size"], saved["next"]
+        if not _ring_position(size, next_row, len(rows), len(part.table)):
+            raise ValueError(
+                f"replay size {size!r} and next row {next_row!r} do not fit its "
+                f"{len(rows)} saved rows of {len(part.table)}"
+            )
         part.table[: len(rows)] = rows
-        part.size, part.next = int(saved["size"]), int(saved["next"])
+        part.size, part.next = size, next_row
         part.generator.set_state(saved["generator"])
     elif hasattr(part, "__dict__"):
         for name, value in vars(part).items():
             load_state(value, saved[name])
+
+
+def refuse_replacing(out: Path, cfg, root: Path) -> None:
+    """RunFolderError when `out` holds a finished run (its run.json) of other flags
+    than `cfg`'s, those that change what a run computes: a chapter's default --out is
+    its committed reference run, which a trial run with a smaller budget would
+    otherwise replace without a word. The same flags retrain it; --fresh replaces
+    it."""
+    try:
+        args = json.loads((out / run_record.FILE).read_text(encoding="utf-8"))["args"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return  # no finished run's record: nothing of a run to replace
+    if not isinstance(args, dict):
+        return
+    changed = [
+        f"--{k} was {v!r}, now {getattr(cfg, k)!r}"
+        for k, v in args.items()
+        if k not in RESUME_MAY_CHANGE and hasattr(cfg, k) and getattr(cfg, k) != v
+    ]
+    if changed:
+        raise RunFolderError(
+            f"--out {shown(out, root)} holds a finished run with other flags "
+            f"({', '.join(changed[:4])}{', ...' if len(changed) > 4 else ''}); "
+            "choose another --out, or add --fresh to replace it"
+        )
+
+
+def _ring_position(size, next_row, rows: int, capacity: int) -> bool:
+    """Whether a ring buffer's saved `size` and `next` are a ring's: size counts the
+    saved rows; next follows the last row written, which wraps only once it is full.
+    A resume that believed more rows than were saved would train on zeros."""
+    whole = all(
+        isinstance(v, int) and not isinstance(v, bool) for v in (size, next_row)
+    )
+    if not whole or size != rows or not 0 <= next_row < capacity:
+        return False
+    return size == capacity or next_row == size
 
 
 # -- small pieces ------------------------------------------------------------------

@@ -403,6 +403,68 @@ def test_a_resume_whose_staged_snapshot_changed_is_refused(sac, tmp_path):
     )
 
 
+@pytest.mark.parametrize(
+    "edit, why",
+    [
+        (  # T35: more rows believed than saved: it would sample all-zero rows
+            lambda blob: blob["parts"]["buffer"].update(size=5),
+            "replay size 5 and next row 2 do not fit its 2 saved rows of 6",
+        ),
+        (
+            lambda blob: blob["parts"]["buffer"].update(next=4),
+            "replay size 2 and next row 4 do not fit its 2 saved rows of 6",
+        ),
+        (  # T36: it would train past --total_steps, and its record would not say
+            lambda blob: blob["state"].update(step=-50),
+            "its step is -50, outside this run's 0 to 6 (--total_steps)",
+        ),
+        (  # T37: it would end at once, its record claiming a whole run
+            lambda blob: blob["state"].update(step=10**12),
+            f"its step is {10**12}, outside this run's 0 to 6 (--total_steps)",
+        ),
+        (
+            lambda blob: blob["state"].update(step=2.0),
+            "its step is 2.0, not a whole number",
+        ),
+    ],
+)
+def test_a_checkpoint_whose_numbers_disagree_is_refused(sac, tmp_path, edit, why):
+    """T35, T36, T37: a checkpoint's step lies within the run, and its replay buffer's
+    size and next row are those of the rows it saved."""
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=2)
+    blob = checkpoint.load(out / "checkpoint.pt")
+    edit(blob)
+    checkpoint.save(out / "checkpoint.pt", blob)
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, out, resume=True))
+    assert str(refused.value) == (
+        f"{out / 'checkpoint.pt'} does not fit this run ({why}); "
+        "delete it and start over with --fresh"
+    )
+
+
+def test_a_finished_run_of_other_flags_is_replaced_only_with_fresh(sac, tmp_path):
+    """T43: a chapter's default --out is its committed reference; a trial run with
+    another budget may not replace it without a word. The same flags (threads aside)
+    retrain it; --fresh replaces it."""
+    out = tmp_path / "run"
+    first = loop(sac, config(sac, out))
+    actor = (out / first["actor"]).read_bytes()
+    with pytest.raises(RunError) as refused:
+        loop(sac, config(sac, out, total_steps=9, batch_size=2))
+    assert str(refused.value) == (
+        f"--out {out} holds a finished run with other flags (--total_steps was 6, "
+        "now 9, --batch_size was 4, now 2); choose another --out, or add --fresh to "
+        "replace it"
+    )
+    assert (out / first["actor"]).read_bytes() == actor  # nothing was touched
+    assert json.loads((out / "run.json").read_text()) == first
+    assert loop(sac, config(sac, out, threads=2))["total_steps"] == TOTAL
+    assert loop(sac, config(sac, out, total_steps=9, fresh=True))["total_steps"] == 9
+
+
 def test_a_folder_the_run_cannot_claim_is_a_run_error_and_ctrl_c_is_given_back(
     sac, tmp_path
 ):
