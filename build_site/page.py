@@ -128,6 +128,8 @@ class _Page:
     figures: FigureCache
     asset_prefix: str
     shown: dict[str, tuple[Region, Path, int]] = field(default_factory=dict)
+    introduced: dict[str, set[str]] = field(default_factory=dict)
+    """Chapter name -> the regions its page shows as its own (_introduced)."""
     files: dict[Path, dict[str, Region] | None] = field(default_factory=dict)
     poster_count: dict[str, int] = field(default_factory=dict)
     ids: set[str] = field(default_factory=set)
@@ -412,7 +414,7 @@ def _region(
     regions = page.files[path]
     if regions is None:
         return None
-    key = f"{rel.as_posix()}#{name}" if name else rel.as_posix()
+    key = _key(target)
     region = regions.get(key)
     if region is None:
         names = sorted(k.partition("#")[2] for k in regions if "#" in k)
@@ -426,6 +428,13 @@ def _region(
         )
         return None
     return key, region, path
+
+
+def _key(target: str) -> str:
+    """A panel's region key, as its file's regions are keyed: `walk.py#update`, or
+    `walk.py` for a whole file."""
+    file, _, name = target.partition("#")
+    return f"{Path(file).as_posix()}#{name}" if name else Path(file).as_posix()
 
 
 def _same_as(page: _Page, region: Region, source: str, d: Directive) -> dict | None:
@@ -473,11 +482,38 @@ def _same_as(page: _Page, region: Region, source: str, d: Directive) -> dict | N
         )
         return None
     source_chapter = chapters[name]
+    if target not in _introduced(page, source_chapter):
+        diags.error(
+            md,
+            d.line,
+            "reuse-source",
+            f"{REUSE_OPTION}{source}: {name}'s page shows no panel of its own for "
+            f"{target} (a `::: code {target}` without {REUSE_OPTION}), so this panel "
+            "would link to nothing: name the chapter that introduces it",
+        )
+        return None
     return {
         "chapter": source_chapter.number or source_chapter.title,
         "key": target,
         "href": f"../{name}/index.html#{code_anchor(target)}",
     }
+
+
+def _introduced(page: _Page, ch: Chapter) -> set[str]:
+    """The regions `ch`'s page shows as its own (`::: code file#region` without
+    same-as): the panels a same-as may link to. Read from its directives alone; its
+    problems are its own page's to report."""
+    if ch.name not in page.introduced:
+        tokens = page.md.parse(ch.body, {})
+        found = scan(
+            tokens, ch.md_path, ch.body_line, Diagnostics(page.diags.root), set()
+        )
+        page.introduced[ch.name] = {
+            _key(d.args[0])
+            for d in found.directives
+            if d.name == "code" and len(d.args) == 1
+        }
+    return page.introduced[ch.name]
 
 
 def _unique_ids(page: _Page, name: str, svg: str) -> str:

@@ -130,3 +130,35 @@ def test_a_failing_same_as_leaves_its_pin_alone(course):
     assert [x.split(": ")[1] for x in found if ": error[" in x] == [
         "error[reuse-source]"
     ], found
+
+
+def test_a_same_as_names_the_chapter_that_introduces_the_region(course):
+    """The link goes to the panel of the chapter that shows the region as its own: not
+    to a page that no longer shows it (issue 38, S19), nor round a ring of chapters
+    that each say the other has it (S17)."""
+    line = reuse(course)
+    first = course / CHAPTER / "chapter.md"
+    original = first.read_text()
+    refused = (
+        f"{SECOND}/chapter.md:{line}: error[reuse-source]: same-as=ch0_fixture/walk.py"
+        "#policy: ch0_fixture's page shows no panel of its own for walk.py#policy (a "
+        "`::: code walk.py#policy` without same-as=), so this panel would link to "
+        "nothing: name the chapter that introduces it"
+    )
+    first.write_text(original.replace("::: code walk.py#policy\n", ""))
+    assert refused in report_lines(course)
+    ring = "::: code walk.py#policy same-as=ch1_fixture/walk.py#policy\n"
+    first.write_text(original.replace("::: code walk.py#policy\n", ring))
+    found = report_lines(course)
+    assert refused in found
+    assert any(
+        x.startswith(f"{CHAPTER}/chapter.md:")
+        and "error[reuse-source]: same-as=ch1_fixture/walk.py#policy: ch1_fixture's "
+        "page shows no panel of its own"
+        in x
+        for x in found
+    ), found
+    first.write_text(
+        original.replace("::: code walk.py#policy\n", "::: code ./walk.py#policy\n")
+    )
+    assert refused not in report_lines(course)  # its own panel, in any spelling
