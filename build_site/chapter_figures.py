@@ -22,9 +22,9 @@ from one file of a run folder, and defines (like an MkDocs hook module, by name)
 
 A module is run afresh on every build, so `serve` shows an edit at once; its source is
 part of its poster's cache key, with FILE's bytes and the builder's own poster code. A
-module that is missing, lacks a name, raises, exits or runs past its time limit
-(common/author_code.py) is one error, at the line to blame; one linked from outside the
-course is never run.
+module that is missing, lacks a name, raises, exits, runs past its time limit or
+tries to write a file (common/author_code.py) is one error, at the line to blame; one
+linked from outside the course is never run.
 """
 
 from __future__ import annotations

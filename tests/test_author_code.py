@@ -5,8 +5,11 @@ F08, F12, F13, F19, F20, F33, W01, W02)."""
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -191,3 +194,55 @@ def test_a_modules_kinds_are_checked_at_its_kinds(course, kinds, says):
     )
     [found] = errors(course)
     assert found.startswith(f"{EXTRA}:2: error[figure-module]: {says}"), found
+
+
+def test_a_modules_own_keyboard_interrupt_is_its_error_and_ctrl_c_still_stops(
+    course, tmp_path
+):
+    """F09: `raise KeyboardInterrupt` in a module is the module's error at its line;
+    the reader's Ctrl-C (a real SIGINT) still stops the builder."""
+    add_module(course, "x = 1\nraise KeyboardInterrupt\n")
+    assert errors(course) == [
+        f"{EXTRA}:2: error[figure-module]: running it raised KeyboardInterrupt; only "
+        "the reader's Ctrl-C stops the builder"
+    ]
+
+    def pressed():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+
+    with pytest.raises(KeyboardInterrupt):
+        author_code.run_author_code(tmp_path / "m.py", pressed)
+
+
+@pytest.mark.parametrize(
+    "code, line, tried",
+    [
+        ('open(OUT, "w").write("ran")', 2, "write {out}"),
+        ("import os\nos.remove(OUT)", 3, "remove {out}"),
+        (  # a write the module catches is still refused, and still its error
+            'try:\n    open(OUT, "a")\nexcept OSError:\n    pass',
+            3,
+            "write {out}",
+        ),
+        ("import os\nos.close(os.open(OUT, os.O_WRONLY))", 3, "write {out}"),
+        (
+            'import subprocess\nsubprocess.run(["touch", OUT])',
+            3,
+            "run touch",
+        ),
+    ],
+    ids=["F17-open", "remove", "caught", "os-open", "process"],
+)
+def test_check_lets_no_module_write_a_file(course, tmp_path, code, line, tried):
+    """F17: `check` writes nothing, and neither may the modules it runs (nor a process
+    they start); reading stays allowed."""
+    out = tmp_path / "x"
+    out.write_text("mine")
+    add_module(course, f"OUT = {str(out)!r}\n{code}\nopen(OUT).read()\n")
+    assert errors(course) == [
+        f"{EXTRA}:{line}: error[figure-module]: running it tried to "
+        f"{tried.format(out=out)}; a module the builder runs writes nothing"
+    ]
+    assert out.read_text() == "mine"
+    (tmp_path / "y").write_text("the builder's own")  # outside a module, writes work
