@@ -343,10 +343,12 @@
   Overlay.prototype.x = function (step) {
     return this.left + ((this.right - this.left) * step) / this.xMax;
   };
+  /* A value far off the plot is drawn at ten plots' heights from it: the clip hides
+   * it either way, and 1e308 would map to Infinity, which no path can hold. */
   Overlay.prototype.y = function (d) {
-    return (
-      this.bottom - ((this.bottom - this.top) * (d - this.yLo)) / (this.yHi - this.yLo)
-    );
+    var span = this.yHi - this.yLo,
+      v = Math.max(this.yLo - 10 * span, Math.min(this.yHi + 10 * span, d));
+    return this.bottom - ((this.bottom - this.top) * (v - this.yLo)) / span;
   };
   /* points: [{step, mean, sd, label, key?}]; a point with a key plays that policy. */
   Overlay.prototype.draw = function (points, onChoose) {

@@ -277,3 +277,27 @@ def test_a_curve_alone_or_a_record_alone_is_drawn_as_far_as_it_goes(
     assert f"seed {reader_run.READER_SEED}," in page.inner_text(".tc-yours-legend")
     assert dots.count() == 1  # the curve before it is gone
     assert page.locator(".tc-yours-legend").count() == 1
+
+
+def test_a_curve_value_far_off_the_plot_is_drawn_clipped(
+    new_page, server, files, tmp_path
+):
+    """Y11: a mean of 1e308 maps to no Infinity in the drawing (the new_page fixture
+    fails on the console's `attribute d: Expected number`): its line leaves the plot
+    and the clip hides it."""
+    lines = (files["run"] / "training_curve.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    row = lines[1].split(",")
+    row[header.index("forward_distance_mean")] = "1e308"
+    huge = tmp_path / "huge" / "training_curve.csv"
+    huge.parent.mkdir()
+    huge.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
+    page, _ = new_page(reduced_motion="reduce")
+    open_player(page, f"{server}/{SNAP}/index.html")
+    page.set_input_files('[data-act="yours-files"]', str(huge))
+    assert wait_yours(page, "drawn", "refused") == "drawn"
+    drawn = page.eval_on_selector_all(
+        f"{WIDE_CURVE} .tc-yours-band, {WIDE_CURVE} .tc-yours-mean",
+        "els => els.map(e => e.getAttribute('d') || e.getAttribute('points'))",
+    )
+    assert len(drawn) == 2 and not any("Infinity" in d or "NaN" in d for d in drawn)
