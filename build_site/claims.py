@@ -35,7 +35,15 @@ _BINARY = {
     ast.Mult: operator.mul,
     ast.Div: operator.truediv,
 }
-_FUNCTIONS = {"abs": abs, "min": min, "max": max, "all": all, "any": any, "len": len}
+_FUNCTIONS = {
+    "abs": abs,
+    "min": min,
+    "max": max,
+    "all": all,
+    "any": any,
+    "len": len,
+    "sum": sum,  # pooled counts: sum(s.stays_up for s in ...)
+}
 
 
 class ClaimInvalid(ValueError):

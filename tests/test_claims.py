@@ -384,7 +384,6 @@ def test_random_claims_evaluate_as_python():
         "b'x'",
         "1j",
         "...",
-        "sum([1, 2])",
         "round(0.5)",
         "print(1)",
         "__import__('os')",
@@ -422,8 +421,8 @@ def test_everything_outside_the_language_is_refused(expr):
 def test_a_refused_claim_names_what_it_used():
     with pytest.raises(ClaimInvalid, match=r"BinOp \('2 \*\* 3'\) is not allowed"):
         evaluate_claim("run.a < 2 ** 3", NS)
-    with pytest.raises(ClaimInvalid, match="only abs, min, max, all, any, len"):
-        evaluate_claim("sum(run.pair) > 0", NS)
+    with pytest.raises(ClaimInvalid, match="only abs, min, max, all, any, len, sum may be called"):
+        evaluate_claim("sorted(run.pair) == run.pair", NS)
     with pytest.raises(ClaimInvalid, match="the comparison In is not allowed"):
         evaluate_claim("1 in run.pair", NS)
     with pytest.raises(ClaimInvalid, match=r"only a constant index .*\[-1\]"):
