@@ -20,11 +20,13 @@ from pathlib import Path
 from typing import get_args, get_origin, get_type_hints
 
 from common.diagnostics import Diagnostics
+from common.formats import run_record as R
 
 from .artifacts import Artifacts, check_fresh, load_artifacts
 from .chapter_figures import ChapterFigure, Measured, load_modules, measure
 from .claims import ClaimInvalid, evaluate_claim
 from .derived import DERIVED, KINDS, chapter_namespace, kinds_with
+from .player import CompareActor
 from .sources import (
     INVALID,
     LineDict,
@@ -51,9 +53,16 @@ FRONT_MATTER = {
 WALLCLOCK_HEADER = ["tier", "machine", "command", "run_record"]
 """`machine` describes a pending tier; a measured one (with a run_record) reads it
 there."""
-META_KEYS = ("artifacts", "seed_runs", "claims", "figures")
+META_KEYS = ("artifacts", "seed_runs", "claims", "figures", "compare")
 """What an author writes in meta.yaml; every number comes from the artifacts
-(derived.py). `figures` names the chapter's own figure modules (chapter_figures.py)."""
+(derived.py). `figures` names the chapter's own figure modules (chapter_figures.py),
+`compare` an earlier run whose actor the player offers beside this chapter's."""
+COMPARE_KEYS = {"artifacts": str, "label": str}
+"""meta.yaml `compare`: the earlier run's folder, and the switch's words for its
+actor."""
+COMPARE_LABEL_MAX = 40
+"""Characters at most in a compare label: it is a button beside "this chapter's gait",
+and the pair must share a phone's row."""
 _REPOSITORY = re.compile(r"^(?:github\.com/)?([A-Za-z0-9_.-]+)/([A-Za-z0-9_.-]+)$")
 """`<owner>/<name>` of a GitHub repository, `github.com/` in front or not."""
 _SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -117,6 +126,8 @@ class Chapter:
     may have drawn is then no error of its own."""
     measured: dict[str, Measured] = field(default_factory=dict)
     """Each own figure's file in the artifacts folder, where there is one that reads."""
+    compare: CompareActor | None = None
+    """meta.yaml `compare`, where it names a usable run: its actor, for the player."""
     mjcf: Path | None = None
     wallclock_path: Path | None = None
     wallclock: list[dict] | None = None
@@ -462,12 +473,102 @@ def _read_meta(root: Path, ch: Chapter, diags: Diagnostics, loaded: dict) -> Non
         return
     if first:
         check_fresh(root, ch.artifacts, diags)
+    if "compare" in meta:
+        ch.compare = _read_compare(root, ch, diags, loaded)
     ch.mjcf = ch.artifacts.mjcf
     ch.namespace = chapter_namespace(meta, path, ch.folder, ch.artifacts, diags)
     ch.namespace.update({name: m.data for name, m in ch.measured.items()})
     ch.kinds = kinds_with({name: fig.kinds for name, fig in ch.figures.items()})
     _attach_seed_figures(ch, diags, loaded)
     _check_claims(ch, diags)
+
+
+def _read_compare(
+    root: Path, ch: Chapter, diags: Diagnostics, loaded: dict
+) -> CompareActor | None:
+    """meta.yaml `compare: {artifacts: <folder>, label: <words>}`: another run of the
+    course, read and checked as any chapter's artifacts are (once per build, however
+    many chapters read it), whose actor was trained under this chapter's env spec, so
+    that Live can run it on the same body from the same start. None after reporting
+    each problem at its line."""
+    path, entry = ch.meta_path, ch.meta["compare"]
+    line = line_of(ch.meta, "compare")
+    if not isinstance(entry, dict):
+        diags.error(
+            path,
+            line,
+            "schema",
+            "compare must be a mapping: {artifacts: <an earlier run's folder>, "
+            "label: <what the switch calls its actor>}",
+        )
+        return None
+    ok = check_types(entry, COMPARE_KEYS, path, diags, "schema", "compare", line)
+    for key in entry:
+        if key not in COMPARE_KEYS:
+            diags.error(
+                path,
+                line_of(entry, key, line),
+                "schema",
+                f"compare: unknown key `{key}`: compare holds "
+                f"{', '.join(COMPARE_KEYS)}",
+            )
+            ok = False
+    if not ok:
+        return None
+    label, rel = entry["label"].strip(), entry["artifacts"]
+    if not label or len(label) > COMPARE_LABEL_MAX or "\n" in label:
+        diags.error(
+            path,
+            line_of(entry, "label", line),
+            "schema",
+            f"compare: `label` must be one line of 1 to {COMPARE_LABEL_MAX} "
+            f"characters (a button's words), got {len(label)}",
+        )
+        return None
+    where = line_of(entry, "artifacts", line)
+    folder = (root / rel).resolve()
+    if not folder.is_relative_to(root.resolve()):
+        diags.error(
+            path, where, "path-escapes", f"compare: {rel!r} is outside the course"
+        )
+        return None
+    if not folder.is_dir():
+        diags.error(
+            path, where, "artifact-missing", f"compare: no artifacts folder {rel}"
+        )
+        return None
+    if folder == ch.artifacts.folder.resolve():
+        diags.error(
+            path,
+            where,
+            "schema",
+            f"compare: {rel} is this chapter's own run; name an earlier one",
+        )
+        return None
+    if folder not in loaded:  # its files' own problems are reported at those files
+        loaded[folder], _ = load_artifacts(root, folder, diags)
+        if loaded[folder] is not None:
+            check_fresh(root, loaded[folder], diags)
+    other = loaded[folder]
+    if other is None:
+        return None
+    if other.spec != ch.artifacts.spec:
+        differ = sorted(
+            k
+            for k in other.spec.keys() | ch.artifacts.spec.keys()
+            if other.spec.get(k) != ch.artifacts.spec.get(k)
+        )
+        diags.error(
+            path,
+            where,
+            "meta-mismatch",
+            f"compare: {rel}'s actor was trained under another env spec than this "
+            f"chapter's (they differ in {', '.join(differ)}): Live could not run it on "
+            "this chapter's body; retrain it under this env, or compare another run",
+        )
+        return None
+    actor = other.path(R.actor_file(other.run))
+    return CompareActor(label, actor, other.run.get("total_steps"))
 
 
 def _attach_seed_figures(ch: Chapter, diags: Diagnostics, loaded: dict):

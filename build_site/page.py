@@ -678,7 +678,13 @@ def _player(page: _Page, d: Directive, level: int) -> str | None:
     try:
         context.update(
             player.player_context(
-                ch.folder, a.folder, a.rollout, a.spec, ch.mjcf, curve=a.curve
+                ch.folder,
+                a.folder,
+                a.rollout,
+                a.spec,
+                ch.mjcf,
+                curve=a.curve,
+                compare=ch.compare,
             )
         )
         page.assets.update(context.pop("player_assets"))

@@ -169,13 +169,50 @@ READOUTS = {
 """Every readout a robot's row may name (`Live.readouts`): each one is baked here,
 computed live by player-sim.js `READOUTS` and shown by player.js `READOUTS`."""
 
+
+@dataclass(frozen=True)
+class Slider:
+    """A live control that sets one parameter of the body (a `Live.controls` name), as
+    a range input: templates/player.html renders it with this range, and the live sim
+    (player-sim.js) refuses any value outside it, so neither a reader nor a script
+    gives the body one the page does not offer."""
+
+    label: str
+    """What the input is called on the page."""
+    low: float
+    high: float | str
+    """The top of the range, or the name of the env spec's `body_changes` entry that
+    is (the latency's: the servos' history, `max_latency_steps`)."""
+    step: float
+    nominal: float
+    """The env's own value, where the slider starts."""
+
+    def range_for(self, spec: dict) -> dict:
+        """{min, max, step, value} for the env `spec`."""
+        high = (
+            spec["body_changes"][self.high] if isinstance(self.high, str) else self.high
+        )
+        return {"min": self.low, "max": high, "step": self.step, "value": self.nominal}
+
+
+SLIDERS = {
+    "mass": Slider("Torso mass", 0.5, 2.0, 0.05, 1.0),
+    "friction": Slider("Floor friction", 0.1, 1.5, 0.05, 1.0),
+    "strength": Slider("Motor strength", 0.4, 1.4, 0.05, 1.0),
+    "latency": Slider("Latency", 0, "max_latency_steps", 1, 0),
+}
+"""Every control that is a slider over one body parameter, each set live as the env's
+setter of the same meaning (QuadrupedEnv.set_torso_mass_scale, set_floor_friction,
+set_motor_strength, set_action_latency: player-sim.js setMassScale, setFloorFriction,
+setMotorStrength, setLatency). Latency is in whole control steps."""
+
 LIVE_RULES = {
     "action": ("servo_targets", "torque"),
     "reset": ("crouch_jitter", "angle_draw"),
     "ending": ("fall", "truncation"),
     "trace": ("torso_x", "angle"),
     "readouts": tuple(READOUTS),
-    "controls": ("shove", "mass"),
+    "controls": ("shove", *SLIDERS),
 }
 """The names each field of a robot's `Live` may hold: the rules written in
 static/player-sim.js (`ACTIONS`, `RESETS`, `ENDINGS`, `TRACES`, `READOUTS`) and
@@ -281,12 +318,25 @@ def _asset(assets: dict, folder: str, key: str, payload: dict) -> dict:
     return {"path": path, "key": key, "bytes": len(script)}
 
 
+def slider_ranges(spec: dict) -> dict:
+    """Each slider the robot's row offers (`Live.controls`), by name: its range for
+    env `spec` (`Slider.range_for`)."""
+    controls = robot_for_spec(spec).page.live.controls
+    return {n: SLIDERS[n].range_for(spec) for n in controls if n in SLIDERS}
+
+
 def env_payload(spec: dict, mjcf_text: str) -> dict:
-    """What Live needs of the env: its spec, its MJCF, and its robot's live rules
+    """What Live needs of the env: its spec, its MJCF, its robot's live rules
     (common/envs `Live`), which name the action, reset, ending and trace rules
-    static/player-sim.js runs it by."""
+    static/player-sim.js runs it by, and the ranges of its sliders, outside which the
+    live sim changes nothing."""
     live = asdict(robot_for_spec(spec).page.live)
-    return {"spec": spec, "mjcf": mjcf_text, "live": live}
+    return {
+        "spec": spec,
+        "mjcf": mjcf_text,
+        "live": live,
+        "sliders": slider_ranges(spec),
+    }
 
 
 def policy_payload(onnx_bytes: bytes, rollout: dict, step: int | None) -> dict:
@@ -303,6 +353,19 @@ def policy_payload(onnx_bytes: bytes, rollout: dict, step: int | None) -> dict:
             "qvel": rollout["qvel"][0],
         },
     }
+
+
+@dataclass(frozen=True)
+class CompareActor:
+    """An earlier run's actor that Live can run in this chapter's place (meta.yaml
+    `compare`, checked by build_site/course.py): from the same start, on the same body,
+    so the reader sees where one gait falls and the other walks."""
+
+    label: str
+    """The switch's words for it ("chapter 2.5's gait")."""
+    onnx_path: Path
+    step: int | None
+    """Its run's total_steps."""
 
 
 @dataclass
@@ -380,12 +443,15 @@ def player_context(
     spec: dict,
     mjcf_path: Path,
     curve: list[dict] | None = None,
+    compare: CompareActor | None = None,
 ) -> dict:
     """Template values for templates/player.html (merged with the builder's own
     context).
 
     `curve` (training_curve.csv rows, v2) gives each snapshot row of the JS-off poster
-    its held-out mean distance."""
+    its held-out mean distance. `compare` is the actor the switch offers beside this
+    chapter's; its data script starts it from this chapter's hero start, as the final
+    policy's does."""
     chapter_dir, artifacts_dir, mjcf_path = (
         Path(chapter_dir),
         Path(artifacts_dir),
@@ -464,7 +530,18 @@ def player_context(
         "ort_file": runtimes[vendor.ORT_FILE_SCRIPT],
         "yours": yours.manifest(spec, run),
     }
+    if compare is not None:
+        manifest["compare"] = {
+            "label": compare.label,
+            "policy": _asset(
+                assets,
+                "live",
+                f"{chapter}/policy/compare",
+                policy_payload(compare.onnx_path.read_bytes(), rollout, compare.step),
+            ),
+        }
     recorded = recorded_data(model, rollout, spec)
+    robot = robot_for_spec(spec)
     return {
         "player_id": f"player-{chapter}",
         "player_recorded_json": _json_for_script(recorded),
@@ -475,7 +552,13 @@ def player_context(
             {"name": name, "label": READOUTS[name].label, "blank": READOUTS[name].blank}
             for name in recorded["readouts"]
         ],
-        "player_controls": list(robot_for_spec(spec).page.live.controls),
+        "player_controls": list(robot.page.live.controls),
+        "player_sliders": {
+            name: {"label": SLIDERS[name].label, **r}
+            for name, r in slider_ranges(spec).items()
+        },
+        "player_skill": robot.page.skill,
+        "player_compare": compare.label if compare else None,
         "player_gait": bool(recorded["feet"]),
         "player_snapshots_svg": _snapshots_poster(
             snapshots,

@@ -11,8 +11,11 @@ import dataclasses
 import re
 from pathlib import Path
 
+import jinja2
+
 from build_site import player, write
 from common import envs
+from common.envs.quadruped.spec import env_spec
 
 STATIC = Path(player.__file__).with_name("static")
 TEMPLATE = Path(player.__file__).with_name("templates") / "player.html"
@@ -75,12 +78,52 @@ def test_every_known_name_is_a_rule_the_scripts_implement_and_no_other():
     assert set(player.LIVE_RULES) <= {f.name for f in dataclasses.fields(envs.Live)}
 
 
+def live_controls_html(controls: tuple[str, ...]) -> str:
+    """templates/player.html's live controls for a robot row offering `controls`,
+    with the quadruped's slider ranges (player_context's `player_sliders`)."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATE.parent), autoescape=True
+    )
+    sliders = {
+        n: {"label": s.label, **s.range_for(env_spec())}
+        for n, s in player.SLIDERS.items()
+    }
+    html = env.get_template(TEMPLATE.name).render(
+        player_controls=list(controls), player_sliders=sliders, player_readouts=[]
+    )
+    return re.search(r'<div class="z2r-live-controls".*?</div>', html, re.S).group(0)
+
+
+def rendered_controls(controls: tuple[str, ...]) -> set[str]:
+    """The controls (data-act names) rendered for a row offering `controls`, besides
+    the seed and the buttons every robot has."""
+    found = set(re.findall(r'data-act="(\w+)"', live_controls_html(controls)))
+    return found - {"seed", "reset", "recorded"}
+
+
 def test_every_readout_is_baked_and_every_control_rendered():
     assert set(player.READOUTS) == set(player.LIVE_RULES["readouts"])
-    template = TEMPLATE.read_text(encoding="utf-8")
-    for control in player.LIVE_RULES["controls"]:
-        assert f'{{%- if "{control}" in player_controls %}}' in template, control
-        assert f'data-act="{control}"' in template, control
+    controls = player.LIVE_RULES["controls"]
+    assert rendered_controls(controls) == set(controls)
+    assert rendered_controls(()) == set()
+    for control in controls:  # each on its own: only the controls a row offers
+        assert rendered_controls((control,)) == {control}
+
+
+def test_each_slider_is_a_range_input_over_its_range():
+    """SLIDERS' range is the element's (the latency's top the spec's history), which
+    the browser keeps a typed value inside; the live sim gets the same ranges
+    (slider_ranges) and refuses a value outside them."""
+    html = live_controls_html(player.LIVE_RULES["controls"])
+    for name, slider in player.SLIDERS.items():
+        r = slider.range_for(env_spec())
+        element = (
+            f'<input type="range" data-act="{name}" min="{r["min"]}" '
+            f'max="{r["max"]}" step="{r["step"]}" value="{r["value"]}">'
+        )
+        assert element in html, (element, html)
+    latency = player.slider_ranges(env_spec())["latency"]
+    assert latency["max"] == env_spec()["body_changes"]["max_latency_steps"]
 
 
 def test_every_robot_row_names_only_known_rules():

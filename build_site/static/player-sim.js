@@ -83,6 +83,28 @@
     },
   };
 
+  /* A body parameter a slider sets (player.py SLIDERS, shipped in the env data as
+   * `sliders`): a number inside its slider's range, or a RangeError naming both, so a
+   * value from outside the page's controls (a script) never reaches the model. */
+  function checkSlider(sim, name, what, value) {
+    var range = sim.sliders[name];
+    if (!range)
+      throw new Error("the robot's live controls have no " + name + " slider");
+    if (typeof value !== "number" || !(value >= range.min && value <= range.max))
+      throw new RangeError(
+        what + " must be " + range.min + " to " + range.max + ", got " + value
+      );
+  }
+
+  /* QuadrupedEnv's servo_delay: MuJoCo's actuator delay, in seconds, for a latency of
+   * `steps` control steps, half a physics step short of whole control periods (so the
+   * zero-order hold picks the target of exactly `steps` control steps before), in
+   * env.py's operation order so the bits are Python's. */
+  function servoDelay(spec, steps) {
+    var halfStep = spec.control_period / spec.substeps / 2;
+    return steps ? steps * spec.control_period - halfStep : 0;
+  }
+
   function clip(spec, a) {
     return Math.min(spec.action_high, Math.max(spec.action_low, a));
   }
@@ -276,6 +298,15 @@
         model.body_inertia.subarray(3 * this.torsoId, 3 * this.torsoId + 3)
       );
     }
+    // what the body changes act on (env_spec()["body_changes"]): the floor geom by its
+    // name, the servos' nominal stiffness (the first servo's, as QuadrupedEnv reads it)
+    var changes = spec.body_changes;
+    if (changes) {
+      this.floorGeom = idOf("mjOBJ_GEOM", changes.floor_geom);
+      this.nominalKp = model.actuator_gainprm[mj.mjNGAIN * this.ctrlIdx[0]];
+      this.maxLatency = changes.max_latency_steps;
+    }
+    this.sliders = runtimes.env.sliders || {};
     this.unstableWarnings = (spec.unstable ? spec.unstable.warnings : []).map(
       function (w) {
         return mj.mjtWarning[w].value;
@@ -358,6 +389,7 @@
       this.rules.reset(this, data.qpos, data.qvel, mulberry32(seed));
     }
     this.rules.action.atReset(this, data.ctrl);
+    this.initCtrlHistory();
     mj.mj_forward(model, data);
     this.seed = seed;
     this.t = 0;
@@ -369,6 +401,26 @@
     this.readouts.forEach(function (r) {
       if (r.rule.reset) r.rule.reset(this);
     }, this);
+  };
+
+  /* QuadrupedEnv.reset: each servo that keeps past targets (the MJCF's nsample) has
+   * all of them set to its target after reset, as if held since long before, so a
+   * latent servo acts on the crouch for its first steps, not on mj_resetData's zeros.
+   * The values array must hold exactly nsample entries: the wasm binding copies that
+   * many without checking the array's length. */
+  LiveSim.prototype.initCtrlHistory = function () {
+    var model = this.model,
+      history = model.actuator_history,
+      ctrl = this.data.ctrl;
+    for (var k = 0; k < this.ctrlIdx.length; k++) {
+      var i = this.ctrlIdx[k],
+        samples = history[2 * i];
+      if (samples) {
+        var targets = new Float64Array(samples).fill(ctrl[i]);
+        // times null: keep the buffer's own timestamps, as Python passes None
+        this.mj.mj_initCtrlHistory(model, this.data, i, null, targets);
+      }
+    }
   };
 
   /* The actor on float32 observations (one row or a batch), as walk.py feeds it. */
@@ -385,10 +437,14 @@
     });
   };
 
+  // -- the body: each setter writes MuJoCo's own model fields as QuadrupedEnv's setter
+  //    of the same meaning does, and the change holds until the next (reset keeps it)
+
   LiveSim.prototype.setMassScale = function (scale) {
     // as QuadrupedEnv.set_torso_mass_scale
     if (this.torsoId === undefined)
       throw new Error("the env spec names no torso_body whose mass could change");
+    checkSlider(this, "mass", "torso mass scale", scale);
     var model = this.model,
       b = this.torsoId,
       inertia = model.body_inertia;
@@ -402,6 +458,55 @@
     data.qpos.set(qpos);
     this.mj.mj_forward(model, data);
     this.massScale = scale;
+  };
+
+  /* Throws unless the env spec has body_changes (the pendulum's has none). */
+  LiveSim.prototype.requireBodyChanges = function () {
+    if (this.floorGeom === undefined)
+      throw new Error("the env spec has no body_changes (floor, servos, latency)");
+  };
+
+  /* As QuadrupedEnv.set_floor_friction: the floor's sliding coefficient (slide, the
+   * first of slide, spin, roll). The floor has contact priority in the MJCF, so its
+   * value alone rules each foot's contact. */
+  LiveSim.prototype.setFloorFriction = function (mu) {
+    this.requireBodyChanges();
+    checkSlider(this, "friction", "floor friction", mu);
+    this.model.geom_friction[3 * this.floorGeom] = mu;
+  };
+
+  /* As QuadrupedEnv.set_motor_strength: every servo's stiffness kp scaled. A position
+   * servo's force is kp * (target - q) - kv * qdot, with kp in gainprm[0] and -kp in
+   * biasprm[1]: both move, or the servo pulls towards another target than it is sent. */
+  LiveSim.prototype.setMotorStrength = function (scale) {
+    this.requireBodyChanges();
+    checkSlider(this, "strength", "motor strength", scale);
+    var kp = scale * this.nominalKp,
+      gain = this.model.actuator_gainprm,
+      bias = this.model.actuator_biasprm;
+    for (var k = 0; k < this.ctrlIdx.length; k++) {
+      gain[this.mj.mjNGAIN * this.ctrlIdx[k]] = kp;
+      bias[this.mj.mjNBIAS * this.ctrlIdx[k] + 1] = -kp;
+    }
+  };
+
+  /* As QuadrupedEnv.set_action_latency: every servo acts on the target sent `steps`
+   * control steps ago, by MuJoCo's own actuator delay; the past targets are in mjData's
+   * history, which reset fills with the crouch (initCtrlHistory). A whole number from 0
+   * to the spec's max_latency_steps, the history the MJCF keeps. */
+  LiveSim.prototype.setLatency = function (steps) {
+    this.requireBodyChanges();
+    checkSlider(this, "latency", "latency in control steps", steps);
+    if (!Number.isInteger(steps) || steps > this.maxLatency)
+      throw new RangeError(
+        "latency must be a whole number of control steps, 0 to " +
+          this.maxLatency +
+          " (the servos' history), got " +
+          steps
+      );
+    var delay = servoDelay(this.spec, steps),
+      field = this.model.actuator_delay;
+    for (var k = 0; k < this.ctrlIdx.length; k++) field[this.ctrlIdx[k]] = delay;
   };
 
   /* The env spec's shove (env_spec()["shove"]): its force on its body along its axis,

@@ -727,6 +727,7 @@
     this.policies = {}; // key -> promise of a loaded policy, once Live has run it
     this.own = {}; // key -> a policy the reader brought (addPolicy)
     this.policyKey = "final";
+    this.sliders = []; // the body's sliders (CONTROLS), bound below
     this.rec = rec;
     this.viewer = new Viewer(root, this.svg, rec);
     this.source = new RecordedSource(rec);
@@ -751,6 +752,7 @@
     var policyLine = root.querySelector(".z2r-policy");
     if (policyLine) show(policyLine, Object.keys(this.snapshots).length > 0);
     this.bind();
+    this.markActor("chapter");
     // both drawings of the curve (wide and narrow: the page shows one) choose
     this.choosers = Object.keys(this.snapshots).length
       ? curveDrawings().map(function (svg) {
@@ -760,6 +762,25 @@
     this.showPolicy();
     this.show(this.source.frame(0));
     if (!prefersReducedMotion()) this.play();
+  }
+
+  /* A slider over one body parameter (build_site/player.py SLIDERS): on input its
+   * value goes to the live sim's setter `method` (which refuses one outside the
+   * slider's range), and its readout reads `text(value, player)`. Each sets a model
+   * field that holds until changed, so Player.applyBody sets them all again whenever
+   * Live starts or switches actor. */
+  function slider(method, text) {
+    return function (player, el, name) {
+      var s = { name: name, el: el, method: method, text: text };
+      player.sliders.push(s);
+      el.addEventListener("input", function () {
+        player.applySlider(s);
+      });
+      player.readout(name, text(Number(el.value), player));
+    };
+  }
+  function times(v) {
+    return v.toFixed(2) + "x";
   }
 
   /* Live.controls: what the reader may do to the live body besides Reset
@@ -778,12 +799,19 @@
       });
     },
     // the torso's mass scale, as QuadrupedEnv.set_torso_mass_scale
-    mass: function (player, el) {
-      el.addEventListener("input", function () {
-        if (player.sim) player.sim.setMassScale(Number(el.value));
-        player.readout("mass", Number(el.value).toFixed(2) + "x");
-      });
-    },
+    mass: slider("setMassScale", times),
+    // the floor's sliding friction coefficient, as QuadrupedEnv.set_floor_friction
+    friction: slider("setFloorFriction", function (mu) {
+      return mu.toFixed(2);
+    }),
+    // every servo's stiffness scale, as QuadrupedEnv.set_motor_strength
+    strength: slider("setMotorStrength", times),
+    // control steps between a target sent and acted on, as
+    // QuadrupedEnv.set_action_latency; in milliseconds too, which a reader thinks in
+    latency: slider("setLatency", function (steps, player) {
+      var ms = Math.round(steps * player.rec.control_period * 1000);
+      return steps + (steps === 1 ? " step" : " steps") + " (" + ms + " ms)";
+    }),
   };
 
   Player.prototype.$ = function (act) {
@@ -817,8 +845,13 @@
     });
     for (var name in CONTROLS) {
       var el = this.$(name); // only where the robot offers it
-      if (el) CONTROLS[name](this, el);
+      if (el) CONTROLS[name](this, el, name);
     }
+    this.root.querySelectorAll('[data-act="actor"]').forEach(function (button) {
+      button.addEventListener("click", function () {
+        self.chooseActor(button.dataset.actor);
+      });
+    });
     this.$("reset").addEventListener("click", function () {
       self.resetLive();
     });
@@ -1005,6 +1038,7 @@
       choice = (this.choice = (this.choice || 0) + 1);
     this.cancelLiveLoad();
     if (this.mode === "live") this.toRecorded();
+    this.markActor("chapter"); // the policy chosen
     this.pause();
     this.root.dataset.policyState = "loading";
     var recording = this.recordings[key]
@@ -1062,6 +1096,7 @@
     this.choice = (this.choice || 0) + 1; // a snapshot still loading is dropped
     this.cancelLiveLoad();
     if (this.mode === "live") this.toRecorded();
+    this.markActor("chapter"); // the reader's policy
     this.pause();
     this.policyKey = key;
     this.rec = this.recordings.final;
@@ -1097,12 +1132,90 @@
     });
   };
   Player.prototype.policyFile = function (key) {
+    if (key === "compare") return this.manifest.compare.policy;
     return key === "final" ? this.manifest.final.policy : this.snapshots[key].policy;
+  };
+  /* The policy Live runs now, loaded once: the compare run's actor when the reader
+   * chose it, else the policy the player shows (the final one, a snapshot, the
+   * reader's own). */
+  Player.prototype.livePolicy = function (rt) {
+    var self = this,
+      key = this.actor === "compare" ? "compare" : this.policyKey;
+    if (!this.policies[key]) {
+      var loading = (this.policies[key] = this.own[key]
+        ? this.loadOwn(rt, key)
+        : rt.live.loadPolicy(rt.ort, this.base, this.policyFile(key)));
+      loading.catch(function () {
+        // a later press tries again
+        if (self.policies[key] === loading) delete self.policies[key];
+      });
+    }
+    return this.policies[key];
+  };
+  /* Live from the seed's start with `policy`: the sliders' body first, since each sets
+   * a model field that reset keeps (QuadrupedEnv's setters, then reset). */
+  Player.prototype.runLive = function (policy) {
+    this.sim.usePolicy(policy);
+    this.applyBody();
+    this.sim.reset(this.seedValue());
+    this.say("");
+    this.show(this.sim.frame());
+  };
+  Player.prototype.applyBody = function () {
+    this.sliders.forEach(this.applySlider, this);
+  };
+  /* Slider `s`'s value into the live sim, if running, and its readout. */
+  Player.prototype.applySlider = function (s) {
+    var value = Number(s.el.value);
+    if (this.sim) {
+      try {
+        this.sim[s.method](value);
+      } catch (e) {
+        this.say("The body is unchanged: " + e.message + ".");
+        return;
+      }
+    }
+    this.readout(s.name, s.text(value, this));
+  };
+
+  /* The actor switch (meta.yaml `compare`): Live runs `which` ("chapter" or "compare")
+   * from the seed's start on the body the sliders set, so the reader can watch one
+   * gait fall where the other walks. From the recording it starts Live. */
+  Player.prototype.chooseActor = function (which) {
+    var self = this;
+    if (which === this.actor && this.mode === "live") return Promise.resolve();
+    this.markActor(which);
+    if (this.mode !== "live") return this.startLive();
+    this.pause();
+    return Promise.all([this.runtimes, this.whenIdle()])
+      .then(function (r) {
+        return self.livePolicy(r[0]);
+      })
+      .then(
+        function (policy) {
+          // the reader switched again, or left Live, meanwhile
+          if (which !== self.actor || self.mode !== "live") return;
+          self.runLive(policy);
+          self.play();
+        },
+        function (e) {
+          if (which === self.actor) self.fail(e);
+        }
+      );
+  };
+  /* Which actor Live runs, "chapter" (the policy the player shows) or "compare" (the
+   * manifest's compare entry), on the switch's buttons and the root (data-actor). */
+  Player.prototype.markActor = function (which) {
+    this.actor = which;
+    this.root.dataset.actor = which;
+    this.root.querySelectorAll('[data-act="actor"]').forEach(function (button) {
+      var on = button.dataset.actor === which;
+      button.setAttribute("aria-pressed", on ? "true" : "false");
+    });
   };
 
   Player.prototype.startLive = function () {
-    var self = this,
-      key = this.policyKey;
+    var self = this;
     if (this.mode === "live") return Promise.resolve();
     if (typeof WebAssembly !== "object") {
       this.say(
@@ -1134,21 +1247,10 @@
     this.loadingLive = true;
     return this.ensureRuntimes(onProgress)
       .then(function (rt) {
-        self.policies[key] =
-          self.policies[key] ||
-          (self.own[key]
-            ? self.loadOwn(rt, key)
-            : rt.live.loadPolicy(rt.ort, self.base, self.policyFile(key)));
-        return self.policies[key].then(
-          function (policy) {
-            rt.countOrtWasm();
-            return [rt, policy];
-          },
-          function (e) {
-            delete self.policies[key];
-            throw e;
-          }
-        );
+        return self.livePolicy(rt).then(function (policy) {
+          rt.countOrtWasm();
+          return [rt, policy];
+        });
       })
       .then(
         function (loaded) {
@@ -1157,9 +1259,6 @@
           self.loadingLive = false;
           var rt = loaded[0];
           self.sim = self.sim || new rt.live.LiveSim(rt, self.rec.bodies);
-          self.sim.usePolicy(loaded[1]);
-          if (self.$("mass")) self.sim.setMassScale(Number(self.$("mass").value));
-          self.sim.reset(self.seedValue());
           self.mode = "live";
           self.root.dataset.mode = "live";
           self.root.querySelectorAll("[data-live-only]").forEach(function (el) {
@@ -1167,8 +1266,7 @@
           });
           self.$("scrub").disabled = true;
           show(bar, false);
-          self.say("");
-          self.show(self.sim.frame());
+          self.runLive(loaded[1]);
           self.root.dataset.liveReadyMs = String(Math.round(performance.now() - t0));
           self.play();
         },
@@ -1254,6 +1352,7 @@
   };
   Player.prototype.toRecorded = function () {
     this.pause();
+    this.markActor("chapter"); // the recording's actor
     if (this.own[this.policyKey]) {
       // the recording is the reference's: say so
       this.policyKey = "final";

@@ -70,7 +70,10 @@ class Live:
     upright rule, so it ends at the episode's `upright_time`)."""
     controls: tuple[str, ...] = ()
     """What the reader may do to the live body besides reset: "shove" (the spec's
-    shove), "mass" (the torso's mass scale)."""
+    shove), and a slider each for "mass" (the torso's mass scale), "friction" (the
+    floor's), "strength" (the servos' stiffness scale) and "latency" (control steps
+    between a target sent and acted on), each as the env's setter of that meaning
+    writes MuJoCo's fields (the spec's `body_changes`)."""
     gait: bool = False
     """Whether the player draws a gait strip (each of the spec's feet in stance)."""
 
@@ -165,7 +168,7 @@ ROBOTS = (
                 "fall",
                 "torso_x",
                 ("distance", "speed"),
-                controls=("shove", "mass"),
+                controls=("shove", "mass", "friction", "strength", "latency"),
                 gait=True,
             ),
             scripted="trot",
