@@ -552,19 +552,23 @@ def _read_compare(
     other = loaded[folder]
     if other is None:
         return None
-    if other.spec != ch.artifacts.spec:
-        differ = sorted(
-            k
-            for k in other.spec.keys() | ch.artifacts.spec.keys()
-            if other.spec.get(k) != ch.artifacts.spec.get(k)
+    ours, theirs = ch.artifacts.spec, other.spec
+    if theirs != ours:
+        differ = (
+            f"it is {theirs.get('name')}'s, this chapter's is {ours.get('name')}'s"
+            if theirs.get("name") != ours.get("name")
+            else "they differ in "
+            + ", ".join(
+                sorted(k for k in theirs | ours if theirs.get(k) != ours.get(k))
+            )
         )
         diags.error(
             path,
             where,
             "meta-mismatch",
             f"compare: {rel}'s actor was trained under another env spec than this "
-            f"chapter's (they differ in {', '.join(differ)}): Live could not run it on "
-            "this chapter's body; retrain it under this env, or compare another run",
+            f"chapter's ({differ}): Live could not run it on this chapter's body; "
+            "retrain it under this env, or compare another run",
         )
         return None
     actor = other.path(R.actor_file(other.run))

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 from test_build_support import ARTIFACTS, CHAPTER, REPO_ROOT, line_of
 
+from build_site import course as course_module
 from build_site import write
 from build_site.course import COMPARE_LABEL_MAX
 
@@ -166,4 +167,29 @@ def test_a_run_of_another_env_is_refused_naming_what_differs(course):
     line = line_of(course / META, "  artifacts:")
     assert (META, line, "meta-mismatch") in _errors(course)
     said = next(m for m in _messages(course) if "meta-mismatch" in m)
-    assert "trained under another env spec" in said and "obs_dim" in said, said
+    assert "trained under another env spec" in said, said
+    assert (
+        "it is zero2robot-pendulum's, this chapter's is zero2robot-quadruped's" in said
+    )
+
+
+def test_a_run_of_another_version_of_the_env_names_what_differs(course, monkeypatch):
+    """The same robot under another version of its spec (a changed constant): the
+    entries that differ. A run whose files say so fails its own checks first, so the
+    earlier run is read as if it had been recorded under that spec."""
+    _with_compare(course, f"\n  artifacts: {OTHER}\n  label: x")
+    read = course_module.load_artifacts
+
+    def another_version(root, folder, diags):
+        artifacts, run = read(root, folder, diags)
+        if folder.name == Path(OTHER).name:
+            artifacts.rollout = {
+                **artifacts.rollout,
+                "spec": {**artifacts.spec, "action_scale": 0.25},
+            }
+        return artifacts, run
+
+    monkeypatch.setattr(course_module, "load_artifacts", another_version)
+    line = line_of(course / META, "  artifacts:")
+    assert _errors(course) == [(META, line, "meta-mismatch")], _messages(course)
+    assert "(they differ in action_scale)" in _messages(course)[0]

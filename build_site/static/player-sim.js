@@ -3,17 +3,19 @@
  * Loaded only when the reader presses Live (player.js injects it as a classic script,
  * so it also loads from file://). Everything the loop needs comes from the env data the
  * builder ships (build_site/player.py): the env spec (the observation blocks by name,
- * the action scale, the fall rule, the unstable warnings, the shove) and the robot's
- * live rules (common/envs/__init__.py `Live`: how an action, a reset, an ending, the
- * per-step trace and each readout are computed, each a named rule below, in a table
- * whose names build_site/player.py `LIVE_RULES` lists for the build to check). Nothing
+ * the action scale, the fall rule, the unstable warnings, the shove, the body changes),
+ * the ranges of the robot's sliders, and the robot's live rules (common/envs/__init__.py
+ * `Live`: how an action, a reset, an ending, the per-step trace and each readout are
+ * computed, each a named rule below, in a table whose names build_site/player.py
+ * `LIVE_RULES` lists for the build to check). Nothing
  * is restated here except the formulas the envs compute, each named after the spec's
  * block or the rule it implements.
  *
  * Registers window.Z2RLive.LiveSim. A LiveSim holds MuJoCo's model and data (MuJoCo's
- * own wasm build, @mujoco/mujoco) and one policy at a time (an onnxruntime-web session and the recorded state after
- * reset of the episode it was recorded on), so a reader can switch between training
- * snapshots without recompiling the MJCF. */
+ * own wasm build, @mujoco/mujoco) and one policy at a time (an onnxruntime-web session
+ * and the recorded state after reset of the episode it was recorded on), so a reader
+ * can switch between training snapshots, or to another chapter's actor, without
+ * recompiling the MJCF. */
 (function () {
   "use strict";
   var live = (window.Z2RLive = window.Z2RLive || {});
@@ -233,9 +235,10 @@
 
   /* runtimes: {mujoco, ort, env: {spec, mjcf, live}} from player-runtimes.js;
    * bodyNames: the bodies the viewer draws, in its order. Call usePolicy before
-   * stepping. The root joint, the touch sensors, the torso, the unstable warnings and
-   * the shove are looked up where the spec names them (the quadruped's); a robot
-   * without them (the pendulum) has no contacts, mass or shove. */
+   * stepping. The root joint, the touch sensors, the torso, the unstable warnings, the
+   * shove and the body changes are looked up where the spec names them (the
+   * quadruped's); a robot without them (the pendulum) has no contacts, mass, shove,
+   * friction, strength or latency. */
   function LiveSim(runtimes, bodyNames) {
     var mj = runtimes.mujoco,
       spec = runtimes.env.spec,

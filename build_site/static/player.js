@@ -18,7 +18,9 @@
  *   LiveSim         (player-sim.js) MuJoCo's own wasm build stepped in the page, the
  *                   ONNX actor run by onnxruntime-web (player-runtimes.js loads both);
  *                   poses from mj_kinematics on the live qpos. Both files load only
- *                   when Live is pressed.
+ *                   when Live is pressed. Its body is the sliders' (CONTROLS), and
+ *                   its actor this chapter's or, where meta.yaml names one to compare
+ *                   with, that earlier run's (the actor switch, chooseActor).
  * A frame is {step, poses (Float64Array: x, z, pitch per body), contacts} and the
  * robot's readouts it has: distance, speed (metres, m/s), angle (radians),
  * upright_time (seconds).
@@ -1153,11 +1155,13 @@
     return this.policies[key];
   };
   /* Live from the seed's start with `policy`: the sliders' body first, since each sets
-   * a model field that reset keeps (QuadrupedEnv's setters, then reset). */
+   * a model field that reset keeps (QuadrupedEnv's setters, then reset). The root's
+   * data-live-actor says which actor it is. */
   Player.prototype.runLive = function (policy) {
     this.sim.usePolicy(policy);
     this.applyBody();
     this.sim.reset(this.seedValue());
+    this.root.dataset.liveActor = this.actor;
     this.say("");
     this.show(this.sim.frame());
   };
