@@ -80,8 +80,19 @@ def test_the_live_data_scripts_carry_the_same_bytes_as_the_files(made):
             "ending": "fall",
             "trace": "torso_x",
             "readouts": ["distance", "speed"],
-            "controls": ["shove", "mass"],
+            "controls": ["shove", "mass", "friction", "strength", "latency"],
             "gait": True,
+        },
+        "sliders": {
+            "mass": {"min": 0.5, "max": 2.0, "step": 0.05, "value": 1.0},
+            "friction": {"min": 0.1, "max": 1.5, "step": 0.05, "value": 1.0},
+            "strength": {"min": 0.4, "max": 1.4, "step": 0.05, "value": 1.0},
+            "latency": {
+                "min": 0,
+                "max": env_spec()["body_changes"]["max_latency_steps"],
+                "step": 1,
+                "value": 0,
+            },
         },
     }
     policy = payload_of(ctx, manifest["final"]["policy"])
