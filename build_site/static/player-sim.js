@@ -409,8 +409,8 @@
   /* QuadrupedEnv.reset: each servo that keeps past targets (the MJCF's nsample) has
    * all of them set to its target after reset, as if held since long before, so a
    * latent servo acts on the crouch for its first steps, not on mj_resetData's zeros.
-   * The values array must hold exactly nsample entries: the wasm binding copies that
-   * many without checking the array's length. */
+   * The values array holds exactly nsample entries: the wasm binding takes a shorter
+   * one without an error. */
   LiveSim.prototype.initCtrlHistory = function () {
     var model = this.model,
       history = model.actuator_history,
