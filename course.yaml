@@ -11,3 +11,4 @@ repository: null
 chapters:
   - ch2.2_sac
   - ch2.5_walk
+  - ch2.7_randomize

@@ -32,8 +32,13 @@ def test_ci_runs_the_readme_test_command():
     [
         (CHAPTER, "2 passed", ("ex1: smoke budget", "blind_velocity")),
         (REPO / "chapters" / "ch2.2_sac", "1 passed", ("tuned - fixed:",)),
+        (
+            REPO / "chapters" / "ch2.7_randomize",
+            "1 passed",
+            ("shoves - no shoves:", "on the hard shove"),
+        ),
     ],
-    ids=["ch2.5", "ch2.2"],
+    ids=["ch2.5", "ch2.2", "ch2.7"],
 )
 def test_exercise_checks_run_end_to_end_on_a_smoke_budget(
     tmp_path, chapter, passed, printed

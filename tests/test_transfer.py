@@ -120,7 +120,7 @@ def test_a_changed_actor_makes_the_measurements_stale(measured):
     assert "policies/ch2.5_walk/walk_actor.onnx" in warning.message
 
 
-def test_a_folder_whose_actor_is_not_its_records_is_refused(tmp_path, capsys):
+def test_a_folder_outside_the_course_is_refused(tmp_path, capsys):
     folder = tmp_path / "run"
     shutil.copytree(FIXTURE_RUN, folder)
     actor = folder / "walk_actor.onnx"
@@ -131,5 +131,33 @@ def test_a_folder_whose_actor_is_not_its_records_is_refused(tmp_path, capsys):
             ["--before", str(CHAPTER_25_RUN), "--after", str(folder), "--out", str(out)]
         )
     assert e.value.code == 2
-    assert "is not the actor" in capsys.readouterr().err
+    assert "is outside the course" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_a_folder_whose_actor_is_not_its_records_is_refused_first(tmp_path, capsys):
+    """Checked before anything is measured: one line, exit 2, no file."""
+    out = tmp_path / "transfer.json"
+    record = json.loads((FIXTURE_RUN / "run.json").read_text("utf-8"))
+    record["artifact_sha256"]["walk_actor.onnx"] = "0" * 64
+    folder = REPO / "runs" / "test_transfer_mismatch"
+    shutil.rmtree(folder, ignore_errors=True)
+    shutil.copytree(FIXTURE_RUN, folder)
+    try:
+        (folder / "run.json").write_text(json.dumps(record), "utf-8")
+        with pytest.raises(SystemExit) as e:
+            chapter_module("transfer").main(
+                [
+                    "--before",
+                    str(CHAPTER_25_RUN),
+                    "--after",
+                    str(folder),
+                    "--out",
+                    str(out),
+                ]
+            )
+        assert e.value.code == 2
+        assert "is not the actor" in capsys.readouterr().err
+        assert not out.exists()
+    finally:
+        shutil.rmtree(folder)

@@ -169,7 +169,7 @@ def measure_folder(folder: Path, episodes: int) -> dict:
     policy = onnx_policy(actor)
     return {
         "seed": record["seed"],
-        "folder": folder.relative_to(REPO).as_posix(),
+        "folder": folder.resolve().relative_to(REPO).as_posix(),
         "actor": actor.name,
         "actor_sha256": hashlib.sha256(actor.read_bytes()).hexdigest(),
         "eval_seed": eval_seed,
@@ -248,6 +248,11 @@ def main(argv: list[str] | None = None) -> int:
         else seed_folders(ARMS[arm])
         for arm, given in (("before", a.before), ("after", a.after))
     }
+    outside = [
+        f for fs in arms.values() for f in fs if not f.resolve().is_relative_to(REPO)
+    ]
+    if outside:  # the file names each folder by its path in the course
+        p.error(f"{outside[0]} is outside the course ({REPO})")
     try:  # every folder checked before any is measured
         records = {arm: [checked_run(f)[0] for f in fs] for arm, fs in arms.items()}
     except NotTheRun as e:

@@ -50,6 +50,8 @@ SEED_KINDS = {
     "test_bodies": {k.ANY_KEY: MEASURE_KINDS},
     "curves": {k.ANY_KEY: [MEASURE_KINDS]},
 }
+POOLED_KINDS = {"stays_up": k.COUNT, "episodes": k.COUNT, "stays_up_frac": k.SHARE}
+"""One body, every seed of an arm together: how many of all their starts stay up."""
 KINDS = {
     "episodes": k.COUNT,
     "shove_at_step": k.STEPS,
@@ -58,6 +60,13 @@ KINDS = {
     "test_bodies": {k.ANY_KEY: {"body": PARAMETER_KINDS}},
     "parameters": {name: [kind] for name, kind in PARAMETER_KINDS.items()},
     "arms": {arm: [SEED_KINDS] for arm in ARMS},
+    "pooled": {
+        arm: {
+            "test_bodies": {k.ANY_KEY: POOLED_KINDS},
+            "curves": {k.ANY_KEY: [POOLED_KINDS]},
+        }
+        for arm in ARMS
+    },
     "wall_clock_s": k.SECONDS,
 }
 """The kind of every number of the file (common/formats/kinds.py)."""
@@ -205,11 +214,37 @@ def stale_files(root: Path, data: dict) -> list[str]:
     return changed
 
 
+def _pool(measures: list[dict]) -> dict:
+    up, n = sum(m["stays_up"] for m in measures), sum(m["episodes"] for m in measures)
+    return {"stays_up": up, "episodes": n, "stays_up_frac": up / n}
+
+
+def pooled(data: dict) -> dict:
+    """Per arm, every body's and curve point's starts over all the arm's seeds: what
+    a page states about an arm as a whole (the seeds stay in the file, one by one)."""
+    out = {}
+    for arm, seeds in data["arms"].items():
+        out[arm] = {
+            "test_bodies": {
+                name: _pool([s["test_bodies"][name] for s in seeds])
+                for name in data["test_bodies"]
+            },
+            "curves": {
+                name: [
+                    _pool([s["curves"][name][j] for s in seeds])
+                    for j in range(len(values))
+                ]
+                for name, values in data["parameters"].items()
+            },
+        }
+    return out
+
+
 def load_checked(path: Path, text: str, diags) -> dict | None:
-    """The file's data for a page (chapter 2.7's figure modules): each problem an
-    error at its line (`transfer-malformed`), a `transfer-stale` warning when a file
-    it measured has changed; None when it cannot be drawn. `diags` is a
-    common.diagnostics.Diagnostics."""
+    """The file's data for a page (chapter 2.7's figure modules), with `pooled` added:
+    each problem an error at its line (`transfer-malformed`), a `transfer-stale`
+    warning when a file it measured has changed; None when it cannot be drawn. `diags`
+    is a common.diagnostics.Diagnostics."""
     try:
         data = loads_located(text)
     except json.JSONDecodeError as e:
@@ -220,6 +255,7 @@ def load_checked(path: Path, text: str, diags) -> dict | None:
         diags.error(path, line, "transfer-malformed", message)
     if found:
         return None
+    data["pooled"] = pooled(data)
     changed = stale_files(diags.root, data)
     if changed:
         diags.warning(
