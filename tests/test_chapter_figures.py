@@ -158,7 +158,8 @@ def _replace_in_module(old: str, new: str):
     ],
     ids=[
         "module-missing",
-        "module-outside",
+        "module-not-a-module",
+        "module-outside-chapters",
         "module-raises",
         "module-lacks-svg",
         "load-raises",

@@ -121,7 +121,7 @@ def _panel(data: dict, name: str, which: str, x0: float, y0: float, lo, hi) -> s
         parts.append(_polyline(f"{arm} mean", values, mean, x, y))
     # the ends of the axis and the nominal value, the ends' labels kept inside it
     ticks = {v_lo: "start", v_hi: "end"}
-    if min(abs(x(data["nominal"][name]) - x(v)) for v in (v_lo, v_hi)) > 36:
+    if min(abs(x(data["nominal"][name]) - x(v)) for v in (v_lo, v_hi)) > 48:
         ticks[data["nominal"][name]] = "middle"  # unless it would overlap an end's
     for v, anchor in ticks.items():
         parts.append(
