@@ -142,8 +142,8 @@ def load_modules(
     folder: Path, meta: dict, meta_path: Path, diags: Diagnostics
 ) -> tuple[dict[str, ChapterFigure], bool]:
     """The figure modules meta.yaml's `figures` names (paths in the chapter `folder`,
-    or another chapter's module beside it), by figure name, and whether every one could be used; each problem reported at its
-    line."""
+    or another chapter's module beside it), by figure name, and whether every one
+    could be used; each problem reported at its line."""
     paths = meta.get("figures")
     if paths is None:
         return {}, True

@@ -421,7 +421,8 @@ def test_everything_outside_the_language_is_refused(expr):
 def test_a_refused_claim_names_what_it_used():
     with pytest.raises(ClaimInvalid, match=r"BinOp \('2 \*\* 3'\) is not allowed"):
         evaluate_claim("run.a < 2 ** 3", NS)
-    with pytest.raises(ClaimInvalid, match="only abs, min, max, all, any, len, sum may be called"):
+    only = "only abs, min, max, all, any, len, sum may be called"
+    with pytest.raises(ClaimInvalid, match=only):
         evaluate_claim("sorted(run.pair) == run.pair", NS)
     with pytest.raises(ClaimInvalid, match="the comparison In is not allowed"):
         evaluate_claim("1 in run.pair", NS)

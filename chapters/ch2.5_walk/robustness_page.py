@@ -475,7 +475,8 @@ def _legend_svg(y: float, k: int) -> str:
 
 def svg(grid: dict) -> str:
     """Learned (then an earlier chapter's, where the grid holds one) above trot: per
-    cell, the share of starts that stay up and their mean distance. Stacked, so it reads at a phone's width with text of 12 px."""
+    cell, the share of starts that stay up and their mean distance. Stacked, so it
+    reads at a phone's width with text of 12 px."""
     shove, k = grid["shove"], grid["episodes_per_cell"]
     width = ROW_LABEL_W + CELL_W * len(grid["shove_scales"])
     panel_h = TOP_H + CELL_H * len(grid["mass_scales"])
