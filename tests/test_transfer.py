@@ -19,6 +19,8 @@ from common.formats import transfer as transfer_format
 REPO = Path(__file__).resolve().parents[1]
 CHAPTER = REPO / "chapters" / "ch2.7_randomize"
 CHAPTER_25_RUN = REPO / "policies" / "ch2.5_walk"
+CHAPTER_25_SEED2 = CHAPTER_25_RUN / "seeds" / "seed2"
+"""Chapter 2.5's gait of the fixture run's seed: the arms pair seed by seed."""
 FIXTURE_RUN = REPO / "tests" / "fixtures" / "course" / "policies" / "ch0_fixture"
 
 
@@ -35,10 +37,10 @@ def chapter_module(name: str):
 
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory) -> Path:
-    """transfer.json of two real actors, chapter 2.5's (before) and the fixture's
-    (after), one start per body: every body and curve point measured once."""
+    """transfer.json of two real actors of one seed, chapter 2.5's (before) and the
+    fixture's (after), one start per body: every body and curve point measured once."""
     out = tmp_path_factory.mktemp("transfer") / "transfer.json"
-    argv = ["--before", str(CHAPTER_25_RUN), "--after", str(FIXTURE_RUN)]
+    argv = ["--before", str(CHAPTER_25_SEED2), "--after", str(FIXTURE_RUN)]
     assert (
         chapter_module("transfer").main([*argv, "--episodes", "1", "--out", str(out)])
         == 0
@@ -88,7 +90,9 @@ def test_the_posters_draw_every_seed_of_both_arms_with_js_off(measured):
     assert curves.count('class="before seed"') == 2 * len(data["parameters"])
     assert "what training drew" in curves
     rows = chapter_module("transfer_page").table(data).rows
-    assert len(rows) == bodies * 2
+    assert len(rows) == bodies * len(data["arms"]["after"])  # a row per body and seed
+    curve_rows = chapter_module("curves_page").table(data).rows
+    assert len(curve_rows) == sum(map(len, data["parameters"].values()))
 
 
 def test_a_malformed_measure_is_refused_at_its_line(measured):
@@ -110,6 +114,26 @@ def test_a_malformed_measure_is_refused_at_its_line(measured):
     assert error.line > heavy - 2
 
 
+def test_arms_of_other_seeds_are_refused_when_measured(tmp_path, capsys):
+    argv = ["--before", str(CHAPTER_25_RUN), "--after", str(FIXTURE_RUN)]
+    with pytest.raises(SystemExit) as exit_:
+        chapter_module("transfer").main([*argv, "--out", str(tmp_path / "t.json")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "the same seeds in the same order, got [0] and [2]" in err
+    assert not (tmp_path / "t.json").exists()
+
+
+def test_arms_of_other_seeds_are_refused_when_drawn(measured):
+    data = json.loads(measured.read_text("utf-8"))
+    data["arms"]["after"][0]["seed"] += 1
+    got, diags = load(measured, json.dumps(data, indent=1))
+    assert got is None
+    (error,) = diags.errors()
+    assert error.code == "transfer-malformed"
+    assert "the same seeds in the same order" in error.message
+
+
 def test_a_changed_actor_makes_the_measurements_stale(measured):
     data = json.loads(measured.read_text("utf-8"))
     data["arms"]["before"][0]["actor_sha256"] = "0" * 64
@@ -117,7 +141,7 @@ def test_a_changed_actor_makes_the_measurements_stale(measured):
     assert got is not None
     (warning,) = diags.items
     assert warning.code == "transfer-stale"
-    assert "policies/ch2.5_walk/walk_actor.onnx" in warning.message
+    assert "policies/ch2.5_walk/seeds/seed2/walk_actor.onnx" in warning.message
 
 
 def test_a_folder_outside_the_course_is_refused(tmp_path, capsys):

@@ -220,28 +220,29 @@ def _desc(data: dict) -> str:
 
 
 def table(data: dict) -> Table:
+    """A row per point of a curve, the two arms side by side, so each row reads as
+    before against after; counts and distances pooled over each arm's seeds."""
     rows = []
     for name, values in data["parameters"].items():
         for j, v in enumerate(values):
+            ups, dists = [], []
             for arm in ARMS:
-                seeds = data["arms"][arm]
-                ms = [s["curves"][name][j] for s in seeds]
+                ms = [s["curves"][name][j] for s in data["arms"][arm]]
                 up = sum(m["stays_up"] for m in ms)
                 total = sum(m["episodes"] for m in ms)
+                ups.append(f"{up}\u00a0of\u00a0{total}")
                 dist = sum(m["forward_distance"]["mean"] for m in ms) / len(ms)
-                rows.append(
-                    [
-                        AXIS_TITLES[name],
-                        value_text(name, v),
-                        ARM_TITLES[arm],
-                        f"{up} of {total}",
-                        format_kind(kinds.METRES, dist),
-                    ]
-                )
+                dists.append(format_kind(kinds.METRES, dist).replace(" ", "\u00a0"))
+            rows.append([AXIS_TITLES[name], value_text(name, v), *ups, *dists])
     return Table(
         "Robustness curves, pooled over each arm's seeds: one parameter changed, "
-        "the others nominal",
-        ["parameter", "value", "arm", "stay up", "mean distance (seed mean)"],
+        "the others nominal; distance is the mean of the seeds' means",
+        [
+            "parameter",
+            "value",
+            *(f"stay up, {ARM_TITLES[arm]}" for arm in ARMS),
+            *(f"distance, {ARM_TITLES[arm]}" for arm in ARMS),
+        ],
         rows,
-        [False, True, False, True, True],
+        [False, True, True, True, True, True],
     )

@@ -257,6 +257,12 @@ def main(argv: list[str] | None = None) -> int:
         records = {arm: [checked_run(f)[0] for f in fs] for arm, fs in arms.items()}
     except NotTheRun as e:
         p.error(str(e))
+    seeds = {arm: [r["seed"] for r in rs] for arm, rs in records.items()}
+    if seeds["before"] != seeds["after"]:  # the page sets each seed's pair side by side
+        p.error(
+            "--before and --after must be the same seeds in the same order, got "
+            f"{seeds['before']} and {seeds['after']}"
+        )
     t0 = time.perf_counter()
     jobs = [(arm, f) for arm, fs in arms.items() for f in fs]
     with ProcessPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:

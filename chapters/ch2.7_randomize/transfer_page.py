@@ -185,28 +185,37 @@ def _desc(data: dict) -> str:
 
 
 def table(data: dict) -> Table:
+    """A row per test body and seed, the two arms of that seed side by side, so each
+    row reads as before against after."""
     k = data["episodes"]
     rows = []
     for name, body in data["test_bodies"].items():
-        for arm in ARMS:
-            for s in data["arms"][arm]:
-                m = s["test_bodies"][name]
-                rows.append(
-                    [
-                        body["label"],
-                        ARM_TITLES[arm],
-                        str(s["seed"]),
-                        f"{m['stays_up']} of {m['episodes']}",
-                        metres(m["forward_distance"]["mean"]),
-                        format_kind(
-                            kinds.spread(kinds.METRES), m["forward_distance"]["sd"]
-                        ),
-                    ]
-                )
+        for before, after in zip(*(data["arms"][arm] for arm in ARMS), strict=True):
+            pair = [before["test_bodies"][name], after["test_bodies"][name]]
+            rows.append(
+                [
+                    body["label"],
+                    str(after["seed"]),
+                    *(f"{m['stays_up']}\u00a0of\u00a0{m['episodes']}" for m in pair),
+                    *(_distance(m["forward_distance"]) for m in pair),
+                ]
+            )
     return Table(
         f"Test bodies, {k} held-out starts per seed: how many stay up and how far "
-        "they walk, each arm's seeds",
-        ["body", "arm", "seed", "stay up", "distance mean", "distance sd"],
+        "they walk (mean ± sd), each seed before and after randomization",
+        [
+            "body",
+            "seed",
+            *(f"stay up, {ARM_TITLES[arm]}" for arm in ARMS),
+            *(f"distance, {ARM_TITLES[arm]}" for arm in ARMS),
+        ],
         rows,
-        [False, False, True, True, True, True],
+        [False, True, True, True, True, True],
     )
+
+
+def _distance(d: dict) -> str:
+    """ "+1.23 m ± 0.40 m", breakable only before the ±."""
+    mean = format_kind(kinds.METRES, d["mean"])
+    sd = format_kind(kinds.spread(kinds.METRES), d["sd"])
+    return f"{mean} ± {sd}".replace(" ", "\u00a0").replace("\u00a0±", " ±", 1)

@@ -180,6 +180,16 @@ def problems(data) -> list[tuple[int, str]]:
                 for j, m in enumerate(ms):
                     if (p := _measure_problem(m)) is not None:
                         out.append((line_of(m, ms), f"{where}.curves.{name}[{j}] {p}"))
+    seeds = {arm: [e.get("seed") for e in data["arms"][arm]] for arm in ARMS}
+    if not out and len({tuple(v) for v in seeds.values()}) > 1:
+        out.append(
+            (
+                line_of(data["arms"]),
+                "arms must hold the same seeds in the same order (a page sets each "
+                "seed's gait before randomization beside its gait after): "
+                + " and ".join(f"{arm} {v}" for arm, v in seeds.items()),
+            )
+        )
     return out
 
 
