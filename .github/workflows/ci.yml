@@ -40,6 +40,6 @@ jobs:
       - name: Install the course with its test extra
         run: python3.11 -m venv .venv && .venv/bin/pip install -e '.[test,ray]'
       - name: Test
-        run: .venv/bin/python -m pytest
+        run: .venv/bin/python -m pytest -n auto --dist loadfile
       - name: Drift check
         run: .venv/bin/python -m build_site check --strict

@@ -24,7 +24,7 @@ from test_build_support import REPO_ROOT
 from build_site import write
 
 from . import layout
-from .conftest import SCREENSHOTS
+from .conftest import screenshot_folder
 
 pytestmark = [
     pytest.mark.browser,
@@ -59,7 +59,7 @@ def real_site(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def screenshots(tmp_path_factory, pytestconfig) -> Path:
     folder = tmp_path_factory.mktemp("layout-screenshots")
-    pytestconfig.stash[SCREENSHOTS] = folder
+    screenshot_folder(pytestconfig, folder)
     return folder
 
 
