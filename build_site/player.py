@@ -41,6 +41,7 @@ STATIC = Path(__file__).with_name("static")
 LIVE_CODE = [
     (STATIC / "player-runtimes.js", "player-runtimes.js"),
     (STATIC / "player-sim.js", "player-sim.js"),
+    (STATIC / "player-actor.js", "player-actor.js"),
 ]
 """The live part of the player (source, destination in site/assets/): loaded when Live
 is pressed."""
@@ -528,6 +529,7 @@ def player_context(
         "ort_loader": runtimes["ort-wasm-simd-threaded.mjs"],
         "ort_wasm": runtimes["ort-wasm-simd-threaded.wasm"],
         "ort_file": runtimes[vendor.ORT_FILE_SCRIPT],
+        "ort_script_file": runtimes[vendor.ORT_SCRIPT_FILE],
         "yours": yours.manifest(spec, run),
     }
     if compare is not None:

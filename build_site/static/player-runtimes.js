@@ -8,6 +8,9 @@
  * nor import, every piece arrives as a classic script and the wasm bytes are handed
  * over (MuJoCo's `wasmBinary` option, `ort.env.wasm.wasmBinary`; docs/player.md).
  *
+ * A reader's own actor runs in a worker (player-actor.js); ortForWorker hands it
+ * onnxruntime the same way.
+ *
  * Registers window.Z2RLive.loadRuntimes and window.Z2RLive.loadPolicy. */
 (function () {
   "use strict";
@@ -96,6 +99,7 @@
             })
             .then(progress.whole(manifest.mujoco_wasm));
         });
+    var fileParts = null; // from file://: onnxruntime's loader text and wasm bytes
     var ortP = shared
       .loadScript(url(manifest.ort))
       .then(progress.whole(manifest.ort))
@@ -110,12 +114,13 @@
             .then(progress.whole(manifest.ort_file))
             .then(function () {
               var parts = window.Z2R_ORT_FILE;
+              fileParts = { mjs: parts.mjs, wasm: base64Bytes(parts.wasm) };
               ort.env.wasm.wasmPaths = {
                 mjs: URL.createObjectURL(
                   new Blob([parts.mjs], { type: "text/javascript" })
                 ),
               };
-              ort.env.wasm.wasmBinary = base64Bytes(parts.wasm);
+              ort.env.wasm.wasmBinary = fileParts.wasm;
               return ort;
             });
         }
@@ -125,6 +130,41 @@
         };
         return ort;
       });
+    /* onnxruntime for a worker of the reader's actor (player-actor.js): its script's
+     * text and, from file://, its loader's text and its wasm bytes; over http the
+     * worker fetches those itself. */
+    var workerParts = null;
+    function ortForWorker() {
+      if (workerParts) return workerParts;
+      var script = fromFile
+        ? shared.loadScript(url(manifest.ort_script_file)).then(function () {
+            var text = window.Z2R_ORT_SCRIPT;
+            delete window.Z2R_ORT_SCRIPT;
+            return text;
+          })
+        : fetch(url(manifest.ort)).then(function (r) {
+            if (!r.ok) throw new Error("could not load " + manifest.ort.path);
+            return r.text();
+          });
+      workerParts = script.then(
+        function (text) {
+          if (fromFile)
+            return { script: text, mjs: fileParts.mjs, wasm: fileParts.wasm };
+          return {
+            script: text,
+            wasmPaths: {
+              mjs: new URL(url(manifest.ort_loader), location.href).href,
+              wasm: new URL(url(manifest.ort_wasm), location.href).href,
+            },
+          };
+        },
+        function (e) {
+          workerParts = null; // a later check tries again
+          throw e;
+        }
+      );
+      return workerParts;
+    }
     return Promise.all([mujocoP, ortP, envP]).then(function (r) {
       // onnxruntime fetched its loader and wasm itself; the first session compiles
       // them.
@@ -133,6 +173,7 @@
         mujoco: r[0],
         ort: r[1],
         env: r[2],
+        ortForWorker: ortForWorker,
         countOrtWasm: function () {
           if (!counted)
             progress.add(

@@ -620,5 +620,11 @@
     return loop(0);
   };
 
+  /* Frees MuJoCo's model and data (a sim made for one check of a reader's actor). */
+  LiveSim.prototype.free = function () {
+    this.data.delete();
+    this.model.delete();
+  };
+
   live.LiveSim = LiveSim;
 })();

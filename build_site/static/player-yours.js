@@ -4,7 +4,11 @@
  * A file picker, a folder picker and drag-and-drop onto the player take:
  *   an ONNX actor     checked against the contract the builder checks (input and output
  *                     names, widths and element type, and the env fingerprint the
- *                     export carries, if it has one), then played in Live with the
+ *                     export carries, if it has one), then run for TRY_STEPS steps of
+ *                     Live's own loop from the reference's start, in a worker with a
+ *                     time limit (player-actor.js: a file that loops, runs out of
+ *                     memory or answers NaN is refused there, and the tab never
+ *                     freezes), then played in Live (still in its worker) with the
  *                     player's own seed, mass and shove controls, named as yours;
  *   run.json / training_curve.csv
  *                     that run's curve (mean and band) drawn over the reference's on
@@ -22,7 +26,7 @@
  *
  * Loaded after player.js (a classic script, so it also runs from file://); it attaches
  * to each player in window.Z2RPlayer.players through the player's hooks: addPolicy,
- * choosePolicy, ensureRuntimes. */
+ * removePolicy, tryPolicy, choosePolicy, ensureRuntimes. */
 (function () {
   "use strict";
   if (!window.Z2RPlayer || window.Z2RPlayer.yours) return;
@@ -41,6 +45,11 @@
   function message(e) {
     return String(e && e.message ? e.message : e).split("\n")[0];
   }
+
+  var TRY_STEPS = 20;
+  /* Control steps a reader's actor runs from the reference's start, in its worker with
+   * a time limit, before Live gets it (Python's actor check re-runs as many:
+   * common/formats/actor_onnx.py CHECK_STEPS). */
 
   /* A refusal: `text` is the one line the reader sees. */
   function Refusal(text) {
@@ -738,21 +747,19 @@
             );
           })
           .then(function (rt) {
-            return rt.ort.InferenceSession.create(bytes, {
-              executionProviders: ["wasm"],
-            }).then(
-              function (session) {
-                return [rt, session, props];
-              },
-              function (e) {
-                throw new Refusal(
-                  entry.path +
-                    ": onnxruntime cannot load it as a model (" +
-                    message(e) +
-                    ")"
-                );
-              }
-            );
+            return rt
+              .ortForWorker()
+              .then(function (parts) {
+                return rt.live.openActor(parts, bytes, actor.output.width);
+              })
+              .then(
+                function (session) {
+                  return [rt, session, props];
+                },
+                function (e) {
+                  throw new Refusal(entry.path + ": " + message(e));
+                }
+              );
           });
       })
       .then(function (loaded) {
@@ -788,6 +795,30 @@
               (problems.length > 1 ? " (and " + (problems.length - 1) + " more)" : "")
           );
         }
+        self.say("Running " + entry.path + " on this env…", "checking");
+        return player.tryPolicy(rt, session, TRY_STEPS).then(
+          function () {
+            return [session, props, fingerprint];
+          },
+          function (e) {
+            session.release();
+            throw new Refusal(
+              entry.path +
+                ": " +
+                (e.step
+                  ? "after " + e.step + " steps from the reference's start"
+                  : "on the reference's first observation") +
+                ", " +
+                message(e) +
+                "; Live does not play it"
+            );
+          }
+        );
+      })
+      .then(function (checked) {
+        var session = checked[0],
+          props = checked[1],
+          fingerprint = checked[2];
         var step = props.step !== undefined ? Number(props.step) : a.snapshot;
         var runSteps =
           total || (props.total_steps !== undefined ? Number(props.total_steps) : null);
@@ -805,9 +836,20 @@
               (step !== null && isFinite(step)
                 ? ", after " + fmtSteps(step) + " env steps"
                 : "");
-        // a session this replaces is not released: Live may still be running it
+        self.retire(session);
         player.addPolicy(key, { label: label, step: step, session: session });
         self.checked[key] = entry.file;
+        // an actor that misbehaves later in Live (it stopped there with its reason):
+        // this line says so too, and choosing it again checks it again
+        session.onFailure = function (e) {
+          if (player.own[key] && player.own[key].session === session) {
+            player.removePolicy(key);
+            delete self.checked[key];
+          }
+          self.refuse(
+            new Refusal(entry.path + ": in Live, " + message(e) + "; Live stopped")
+          );
+        };
         self.say(
           "Your " +
             entry.path +
@@ -820,6 +862,26 @@
         );
         return player.choosePolicy(key);
       });
+  };
+
+  /* Each of the reader's actors runs in a worker of its own (player-actor.js); before
+   * `fresh` is played, every other one is put away but the one Live may still be
+   * stepping (it goes at the next check), and choosing one again checks it again. */
+  Yours.prototype.retire = function (fresh) {
+    var player = this.player,
+      self = this,
+      held = player.sim && player.sim.policy && player.sim.policy.session;
+    this.sessions = (this.sessions || []).filter(function (s) {
+      if (s === held) return true;
+      Object.keys(player.own).forEach(function (k) {
+        if (player.own[k].session !== s) return;
+        player.removePolicy(k);
+        delete self.checked[k];
+      });
+      s.release();
+      return false;
+    });
+    this.sessions.push(fresh);
   };
 
   /* The files of a drop, folders walked: [{path, file}]. */

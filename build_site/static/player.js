@@ -1093,6 +1093,31 @@
     this.own[key] = entry;
     delete this.policies[key];
   };
+  Player.prototype.removePolicy = function (key) {
+    delete this.own[key];
+    delete this.policies[key];
+  };
+  /* The reader's `session` on Live's own loop before Live gets it: `steps` control
+   * steps from the reference's start (its recorded seed), on a sim of its own, so the
+   * one shown is untouched. Rejects with the first error, its `step` set to the
+   * control steps that ran before it. */
+  Player.prototype.tryPolicy = function (rt, session, steps) {
+    var bodies = this.recordings.final.bodies;
+    return this.referencePolicy(rt).then(function (reference) {
+      var sim = new rt.live.LiveSim(rt, bodies);
+      sim.usePolicy({ session: session, initial: reference.initial, step: null });
+      return sim.run(steps).then(
+        function () {
+          sim.free();
+        },
+        function (e) {
+          e.step = sim.t;
+          sim.free();
+          throw e;
+        }
+      );
+    });
+  };
   /* Plays the reader's policy `key` live, over the reference's recording. */
   Player.prototype.chooseOwn = function (key) {
     this.choice = (this.choice || 0) + 1; // a snapshot still loading is dropped
@@ -1110,12 +1135,25 @@
     this.seek(0);
     return this.startLive();
   };
+  /* The reference's policy (its session, its recorded start), loaded once. */
+  Player.prototype.referencePolicy = function (rt) {
+    var self = this;
+    if (!this.policies.final) {
+      var loading = (this.policies.final = rt.live.loadPolicy(
+        rt.ort,
+        this.base,
+        this.policyFile("final")
+      ));
+      loading.catch(function () {
+        // a later press tries again
+        if (self.policies.final === loading) delete self.policies.final;
+      });
+    }
+    return this.policies.final;
+  };
   Player.prototype.loadOwn = function (rt, key) {
     var entry = this.own[key];
-    this.policies.final =
-      this.policies.final ||
-      rt.live.loadPolicy(rt.ort, this.base, this.policyFile("final"));
-    return this.policies.final.then(function (reference) {
+    return this.referencePolicy(rt).then(function (reference) {
       return { session: entry.session, initial: reference.initial, step: entry.step };
     });
   };
@@ -1326,9 +1364,10 @@
     this.loadingLive = false;
     show(bar, false);
     this.$("live").disabled = false;
+    var playing = this.mode === "live"; // e.g. a reader's actor that misbehaved
     this.toRecorded();
     this.say(
-      "Live play could not start (" +
+      (playing ? "Live play stopped (" : "Live play could not start (") +
         (e && e.message ? e.message : e) +
         "); showing the recorded walk."
     );

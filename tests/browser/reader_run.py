@@ -152,3 +152,108 @@ def bad_files(folder: Path, spec: dict) -> dict[str, Path]:
         "empty": empty,
         "very large": huge,
     }
+
+
+def _hostile(path: Path, spec: dict, nodes: list, initializers: list) -> Path:
+    """An actor of the contract's exact signature (obs [batch, obs_dim] float32 in,
+    action [batch, act_dim] float32 out, the page's env fingerprint) whose action is
+    `z` (a zero of the right shape, sliced from obs) run through `nodes`: what it does
+    at run time is all that is wrong with it."""
+    from onnx import TensorProto, checker, helper, numpy_helper, save
+
+    from common.formats import actor_onnx as A
+
+    def value(name, kind, dims):
+        return helper.make_tensor_value_info(name, kind, dims)
+
+    consts = {
+        "starts": np.array([0], np.int64),
+        "ends": np.array([spec["act_dim"]], np.int64),
+        "axes": np.array([1], np.int64),
+        "zero": np.array(0.0, np.float32),
+    }
+    zeros = [
+        helper.make_node("Slice", [A.INPUT, "starts", "ends", "axes"], ["sliced"]),
+        helper.make_node("Mul", ["sliced", "zero"], ["z"]),
+    ]
+    graph = helper.make_graph(
+        zeros + nodes,
+        "hostile",
+        [value(A.INPUT, TensorProto.FLOAT, ["batch", spec["obs_dim"]])],
+        [value(A.OUTPUT, TensorProto.FLOAT, ["batch", spec["act_dim"]])],
+        initializer=[numpy_helper.from_array(v, k) for k, v in consts.items()]
+        + initializers,
+    )
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)])
+    model.ir_version = 8
+    helper.set_model_props(model, {A.FINGERPRINT: json.dumps(spec)})
+    checker.check_model(model)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save(model, str(path))
+    return path
+
+
+def hostile_actors(folder: Path, spec: dict) -> dict[str, Path]:
+    """Actors that meet the contract on paper and misbehave when run (issue 38's Y16,
+    Y17b, Y18, as /work/shared/probe/mkhostile.py wrote them): a Loop of 10^15 trips,
+    an allocation of batch * 2^20 x 1024 * obs_dim floats, a NaN action."""
+    from onnx import TensorProto, helper, numpy_helper
+
+    def const(name, value):
+        return numpy_helper.from_array(np.asarray(value), name)
+
+    body = helper.make_graph(
+        [
+            helper.make_node("Identity", ["cond_in"], ["cond_out"]),
+            helper.make_node("Add", ["v_in", "one"], ["v_out"]),
+        ],
+        "body",
+        [
+            helper.make_tensor_value_info("i", TensorProto.INT64, []),
+            helper.make_tensor_value_info("cond_in", TensorProto.BOOL, []),
+            helper.make_tensor_value_info("v_in", TensorProto.FLOAT, []),
+        ],
+        [
+            helper.make_tensor_value_info("cond_out", TensorProto.BOOL, []),
+            helper.make_tensor_value_info("v_out", TensorProto.FLOAT, []),
+        ],
+        initializer=[const("one", np.float32(1.0))],
+    )
+    loop = [
+        helper.make_node("Loop", ["trips", "go", "v0"], ["v"], body=body),
+        helper.make_node("Mul", ["v", "zero"], ["vz"]),
+        helper.make_node("Add", ["z", "vz"], ["action"]),
+    ]
+    ones = helper.make_tensor("one", TensorProto.FLOAT, [1], [1.0])
+    alloc = [
+        helper.make_node("Shape", ["obs"], ["shape"]),
+        helper.make_node("Mul", ["shape", "scale"], ["huge"]),
+        helper.make_node("ConstantOfShape", ["huge"], ["big"], value=ones),
+        helper.make_node("ReduceSum", ["big"], ["sum"], keepdims=0),
+        helper.make_node("Mul", ["sum", "zero"], ["sz"]),
+        helper.make_node("Add", ["z", "sz"], ["action"]),
+    ]
+    return {
+        "endless loop": _hostile(
+            folder / "loop" / "walk_actor.onnx",
+            spec,
+            loop,
+            [
+                const("trips", np.int64(10**15)),
+                const("go", np.bool_(True)),
+                const("v0", np.float32(0.0)),
+            ],
+        ),
+        "huge allocation": _hostile(
+            folder / "alloc" / "walk_actor.onnx",
+            spec,
+            alloc,
+            [const("scale", np.array([2**20, 2**10], np.int64))],
+        ),
+        "NaN action": _hostile(
+            folder / "nan" / "walk_actor.onnx",
+            spec,
+            [helper.make_node("Add", ["z", "nan"], ["action"])],
+            [const("nan", np.float32(np.nan))],
+        ),
+    }

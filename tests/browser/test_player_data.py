@@ -107,6 +107,7 @@ def test_the_live_data_scripts_carry_the_same_bytes_as_the_files(made):
     assert [c["path"] for c in manifest["code"]] == [
         "player-runtimes.js",
         "player-sim.js",
+        "player-actor.js",
     ]
     assert (
         manifest["snapshots"] == [] and ctx["player_snapshots_svg"] == ""

@@ -36,6 +36,7 @@ def files(tmp_path_factory, artifacts, reference) -> dict:
     return {
         "run": reader_run.reader_run(root / "my-run", reference, spec),
         "bad": reader_run.bad_files(root / "bad", spec),
+        "hostile": reader_run.hostile_actors(root / "hostile", spec),
     }
 
 
@@ -47,9 +48,14 @@ def watch_requests(page) -> list[str]:
 
 def assert_nothing_left_the_page(urls: list[str], page_url: str) -> None:
     """Every request is for the page's own files: its origin, or file:, blob: and
-    data: URLs of its own; no byte of the reader's files goes anywhere."""
+    data: URLs of its own (the worker that runs a reader's actor starts from a blob:
+    URL the page made); no byte of the reader's files goes anywhere."""
     origin = page_url.split("/")[0] + "//" + page_url.split("/")[2]
-    own = ("file:", "blob:", "data:") if page_url.startswith("file:") else (origin,)
+    own = (
+        ("file:", "blob:", "data:")
+        if page_url.startswith("file:")
+        else (origin, "blob:" + origin + "/")
+    )
     assert [u for u in urls if not u.startswith(own)] == []
 
 
@@ -211,6 +217,58 @@ def test_bad_files_get_one_line_and_the_reference_keeps_working(
     page.click('[data-act="live"]')
     wait_live(page, str(reference["total_steps"]))
     assert_nothing_left_the_page(urls, url)
+
+
+HOSTILE = {
+    "endless loop": (
+        "walk_actor.onnx: on the reference's first observation, one run of it took "
+        "more than 2 s, so it was stopped (a policy of this course answers in under a "
+        "millisecond); Live does not play it"
+    ),
+    "huge allocation": (
+        "walk_actor.onnx: on the reference's first observation, onnxruntime could not "
+        "run it (Tensor shape is too large); Live does not play it"
+    ),
+    "NaN action": (
+        "walk_actor.onnx: on the reference's first observation, its action is NaN or "
+        "infinite (at indices 0, 1, 2, 3, 4, 5, 6, 7), which the env refuses; Live "
+        "does not play it"
+    ),
+}
+"""Issue 38, Y16, Y17b, Y18: actors of the contract's signature that misbehave only
+when run. The page runs the reader's actor in a worker with a time limit, on the
+observations Live feeds it, and judges what comes back."""
+
+
+@pytest.mark.parametrize("what", HOSTILE)
+def test_an_actor_that_hangs_overflows_or_answers_nan_is_refused_and_the_tab_answers(
+    new_page, url_of, files, what
+):
+    page, _ = new_page(reduced_motion="reduce")
+    open_player(page, url_of(SNAP))
+    page.set_input_files('[data-act="yours-files"]', str(files["hostile"][what]))
+    assert wait_yours(page, "refused", "playing") == "refused", page.inner_text(
+        ".z2r-yours-status"
+    )
+    line = page.inner_text(".z2r-yours-status")
+    assert "\n" not in line and line.startswith(HOSTILE[what]), line
+    # one message: Live never started on it, the reference is shown as it was
+    assert page.get_attribute(".z2r-player", "data-live-error") is None
+    assert page.get_attribute(".z2r-player", "data-mode") == "recorded"
+    assert page.inner_text('[data-readout="policy"]').startswith("the final policy")
+    # the tab answers at once (a frozen one times out here), and a good actor still
+    # checks and plays after it
+    page.wait_for_function(
+        "() => new Promise(r => requestAnimationFrame(() => r(true)))", timeout=2000
+    )
+    page.evaluate(f"() => {{ delete {PLAYER}.dataset.yoursState; }}")
+    page.set_input_files(
+        '[data-act="yours-files"]', str(files["run"] / "walk_actor.onnx")
+    )
+    assert wait_yours(page, "playing", "refused") == "playing", page.inner_text(
+        ".z2r-yours-status"
+    )
+    wait_live(page, "yours-final")
 
 
 def test_your_run_folder_draws_its_curve_and_its_snapshots_play(

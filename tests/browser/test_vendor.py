@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import http.server
 import io
+import json
 import socket
 import tarfile
 import threading
@@ -101,6 +102,17 @@ def test_the_classic_wrapper_removes_the_module_syntax():
 def test_the_wasm_file_script_carries_the_bytes_for_file_pages():
     out = vendor.mujoco_wasm_file_script(b"\0asm\1\0\0\0")
     assert out.splitlines()[-1] == 'window.Z2R_MUJOCO_WASM = "AGFzbQEAAAA=";'
+
+
+def test_the_ort_script_file_carries_the_script_text_whole():
+    """The worker of a reader's actor is built from this text on file:// pages
+    (static/player-actor.js): quotes, backslashes and line breaks come back as they
+    were."""
+    text = 'var a = "x\\n";\n/* \u2028 */ ort = {};\n'
+    out = vendor.ort_script_file(text.encode("utf-8")).splitlines()[-1]
+    prefix = "window.Z2R_ORT_SCRIPT = "
+    assert out.startswith(prefix) and out.endswith(";")
+    assert json.loads(out[len(prefix) : -1]) == text
 
 
 def test_python_and_the_browser_run_one_mujoco_version():
