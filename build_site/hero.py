@@ -25,6 +25,10 @@ distance ticks are `<g id="hero-ground">`; then the progress bar `<rect
 id="hero-progress">` runs from the start x to the travelling body's x at the end of
 the episode, and `<text id="hero-distance">` reads the distance travelled (for a robot
 that stays put it reads the hero episode's measure, and there is no bar).
+
+The filmstrip is drawn twice (svg.wide_or_narrow): the wide drawing above, the player's
+frame 0, and one for a phone's column (_phone_filmstrip), which a page without JS shows
+where the wide one would scroll sideways; the player removes it.
 """
 
 from __future__ import annotations
@@ -207,6 +211,26 @@ def _extent(poses) -> tuple[float, float, float]:
     return min(xs), max(xs), max(zs)
 
 
+def _reach(poses) -> tuple[float, float, float, float]:
+    """(x min, x max, z min, z max) in metres over the geoms of every pose: a sphere's
+    centre and a capsule's axis ends, each padded by its radius. Unlike _extent's x
+    (each geom's centre), what a cell must hold: a tilted pole reaches sideways by
+    its length, not its thickness."""
+    ends = [
+        (g[p][0], g[p][2], g["r"])
+        for gs in poses
+        for g in gs
+        for p in ("pos", "a", "b")
+        if p in g
+    ]
+    return (
+        min(x - r for x, _, r in ends),
+        max(x + r for x, _, r in ends),
+        min(z - r for _, z, r in ends),
+        max(z + r for _, z, r in ends),
+    )
+
+
 def ground_z(model) -> float:
     """World z of the floor: the first plane geom's height (0 where there is none)."""
     import mujoco
@@ -308,6 +332,7 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
     outcome = robot.outcome
     if travel:
         distance = end_x - start_x
+        gauge = Gauge(format_kind(kinds.METRES, distance), start_x, distance)
         parts.append(_progress(m, floor, start_x, end_x, distance))
         went = (
             f"Its {travel.body} travels {format_kind(kinds.METRES, distance)} in "
@@ -315,7 +340,8 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         )
     else:
         value = format_kind(outcome.kind, summary[outcome.measure])
-        parts.append(_readout(m, floor, x_lo, f"{outcome.noun} {value}"))
+        gauge = Gauge(f"{outcome.noun} {value}")
+        parts.append(_readout(m, floor, x_lo, gauge.readout))
         went = f"Its {outcome.noun} is {value} of {steps:,} control steps"
     ending = (
         f" and it falls at step {summary['length']:,}"
@@ -349,15 +375,213 @@ def hero_svg(rollout: dict, mjcf_path: Path) -> str:
         "frames": ",".join(map(str, frames)),
     }
     seconds = rollout["spec"]["episode_steps"] * period
-    return shell(
-        "hero-svg",
-        width,
-        height,
+    title = (
         f"The hero episode, side-on: the {robot.page.skill} over "
-        f"{_seconds_in_words(seconds)}",
-        desc,
-        "\n".join(parts),
-        data=data_attrs,
+        f"{_seconds_in_words(seconds)}"
+    )
+    wide = shell(
+        "hero-svg", width, height, title, desc, "\n".join(parts), data=data_attrs
+    )
+    labels = [f"{t * period:g} s" for t in frames]
+    phone_h, phone = _phone_filmstrip(posed, frames, labels, robot, floor, gauge)
+    narrow = shell(
+        "hero-svg", PHONE_W, phone_h, title, desc, phone, widest=PHONE_WIDEST
+    )
+    return wide_or_narrow(wide, narrow, narrowest_px(width))
+
+
+# -- the filmstrip drawn again for a phone's column -----------------------------------
+
+PHONE_W = 320.0
+"""SVG units across the filmstrip drawn for a phone's column: its CSS min-width, at
+which its 11-unit text reads at 11 px."""
+PHONE_WIDEST = 1.6
+"""At most this many CSS px per SVG unit. A page without JS shows the phone's drawing
+in any column narrower than the wide one (chapter 2.7's walk is about 900 units
+wide, more than a laptop's column), where at the column's full width it would blow
+up."""
+PHONE_H = 480.0
+"""SVG units down that it keeps under, drawing its moments smaller if need be."""
+CELL_GAP = 12.0
+"""SVG units between two moments of it, across and down."""
+CELL_LABEL_H = 16.0
+"""SVG units over a moment for its time."""
+CELL_RULER_H = 24.0
+"""SVG units under a travelling moment's ground for its ticks' labels."""
+READOUT_H = 20.0
+"""SVG units under the moments for the measure of a robot that stays put."""
+GAUGE_H = 34.0
+"""SVG units under the moments for a travelling robot's distance bar and ruler."""
+GAUGE_STEPS = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0)
+"""Metres between two labelled ticks of the distance ruler: the first that leaves
+GAUGE_TICK_W between them."""
+GAUGE_TICK_W = 48.0
+"""SVG units at least between two labelled ticks of the ruler, so their labels (up to
+"100 m") keep apart."""
+READOUT_CHAR_W = 8.0
+"""A generous width of one character of the readout's 13-px bold text, in SVG units."""
+
+
+@dataclass(frozen=True)
+class Gauge:
+    """What a filmstrip says under its moments: the readout, and for a robot that
+    travels where it started (world x, metres) and how far it went, drawn as a bar."""
+
+    readout: str
+    start_x: float | None = None
+    distance: float | None = None
+
+
+def phone_grid(
+    count: int, cell_m: float, tall_m: float, per_row: float, footer: float
+) -> tuple[int, float]:
+    """(columns, SVG units per metre) of the phone's filmstrip: `count` moments in
+    cells `cell_m` by `tall_m` metres, each cell `per_row` SVG units taller for its
+    words, `footer` units under them all. The moments as large as fits PHONE_W across
+    and PHONE_H down (never over SCALE, the wide drawing's); of layouts that draw them
+    equally large, the one with fewest rows, then fewest columns (six as 3 + 3, not
+    4 + 2), so no row is emptier than it must be."""
+
+    def rows(cols: int) -> int:
+        return -(-count // cols)
+
+    def scale(cols: int) -> float:
+        across = (PHONE_W - (cols - 1) * CELL_GAP) / (cols * cell_m)
+        room = PHONE_H - footer - rows(cols) * (per_row + CELL_GAP)
+        return min(SCALE, across, room / (rows(cols) * tall_m))
+
+    cols = max(range(1, count + 1), key=lambda c: (scale(c), -rows(c), -c))
+    return cols, scale(cols)
+
+
+def _cell_spans(posed: list[list[dict]], travels: bool) -> list[tuple[float, float]]:
+    """World x (metres) from where to where each moment's cell must show: for a robot
+    that travels its own body, for one that stays put every moment's sweep, so that
+    the cells frame the same window and compare."""
+    if travels:
+        return [_reach([g])[:2] for g in posed]
+    return [_reach(posed)[:2]] * len(posed)
+
+
+def _phone_filmstrip(
+    posed: list[list[dict]],
+    frames: list[int],
+    labels: list[str],
+    robot: Robot,
+    floor: float,
+    gauge: Gauge,
+) -> tuple[float, str]:
+    """(height, drawing) of the filmstrip for a phone's column, PHONE_W units wide:
+    the moments (`frames`, their times `labels`) one to a cell, a few cells a row
+    (phone_grid), each with its time over it, then the gauge. A robot that travels:
+    each cell centred on its body, over its stretch of the ground with the wide
+    drawing's ticks (metres from the start); one that stays put: each cell the same
+    window. The floor only where the body comes near it. No ids but the poster's own:
+    the player draws in the wide drawing and removes this one."""
+    travels = robot.page.travel is not None
+    spans = _cell_spans(posed, travels)
+    cell_m = max(hi - lo for lo, hi in spans) + 2 * MARGIN
+    _, _, z_lo, z_hi = _reach(posed)
+    z_top = z_hi + MARGIN
+    bottom = max(floor, z_lo - MARGIN)  # a floor far under the body is left out
+    per_row = CELL_LABEL_H + (CELL_RULER_H if travels else 0)
+    footer = READOUT_H if gauge.distance is None else GAUGE_H
+    cols, scale = phone_grid(len(frames), cell_m, z_top - bottom, per_row, footer)
+    cell_w = (PHONE_W - (cols - 1) * CELL_GAP) / cols
+    cell_h = per_row + (z_top - bottom) * scale
+    parts = [geom_style("hero-svg", robot)]
+    for k, (frame, label, geoms, (lo, hi)) in enumerate(
+        zip(frames, labels, posed, spans)
+    ):
+        m = _Map((lo + hi - cell_w / scale) / 2, z_top, scale)
+        ground = (
+            _cell_ground(m, cell_w, floor, gauge.start_x) if bottom == floor else ""
+        )
+        at = (k % cols) * (cell_w + CELL_GAP), (k // cols) * (cell_h + CELL_GAP)
+        parts.append(
+            _phone_cell(frame, label, at, cell_w, ground + _draw_body(geoms, m, False))
+        )
+    top = -(-len(frames) // cols) * (cell_h + CELL_GAP)
+    parts.append(_phone_gauge(top, gauge))
+    return top + footer, "\n".join(parts)
+
+
+def _phone_cell(
+    frame: int, label: str, at: tuple[float, float], cell_w: float, drawing: str
+) -> str:
+    """One moment of the phone's filmstrip, `cell_w` units wide with its top left
+    corner `at`: its time (`label`) centred over `drawing`, its ground and body."""
+    x, y = at
+    return (
+        f'<g class="hero-moment" data-frame="{frame}" '
+        f'transform="translate({n(x)} {n(y)})">'
+        f'<text class="frame-label" x="{n(cell_w / 2)}" y="11" '
+        f'text-anchor="middle">{escape(label)}</text>'
+        f'<g transform="translate(0 {n(CELL_LABEL_H)})">{drawing}</g></g>'
+    )
+
+
+def _cell_ground(m: _Map, cell_w: float, floor: float, start_x: float | None) -> str:
+    """The floor across a cell `cell_w` units wide whose window starts at world x
+    `m.x0`; for a robot that travels (`start_x`), the wide drawing's ticks every TICK
+    metres from the start, each second one labelled where its label fits the cell."""
+    y0 = m.y(floor)
+    out = [
+        f'<line class="ground" x1="0" y1="{n(y0)}" x2="{n(cell_w)}" y2="{n(y0)}" '
+        'stroke="currentColor"/>'
+    ]
+    if start_x is None:
+        return "".join(out)
+    first = int(np.ceil((m.x0 - start_x) / TICK))
+    last = int(np.floor((m.x0 + cell_w / m.scale - start_x) / TICK))
+    for k in range(first, last + 1):
+        x, major = m.x(start_x + k * TICK), k % 2 == 0
+        out.append(
+            f'<line class="tick{" major" if major else ""}" x1="{n(x)}" y1="{n(y0)}" '
+            f'x2="{n(x)}" y2="{n(y0 + (8 if major else 4))}" stroke="currentColor"/>'
+        )
+        label = f"{k * TICK:g} m"
+        half = len(label) * NOTE_CHAR_W / 2
+        if major and half <= x <= cell_w - half:
+            out.append(
+                f'<text class="tick-label" x="{n(x)}" y="{n(y0 + 20)}" '
+                f'text-anchor="middle">{label}</text>'
+            )
+    return "".join(out)
+
+
+def _phone_gauge(top: float, gauge: Gauge) -> str:
+    """What the phone's filmstrip says under its cells, from `top` down. A robot that
+    stays put: its measure. One that travels: the whole walk as a ruler from the start
+    to where it ended, the distance a bar along it and the readout right of it, at
+    the drawing's right edge (given room by a generous guess of its width)."""
+    readout = escape(gauge.readout)
+    if gauge.distance is None:
+        return (
+            f'<g class="hero-progress-group"><text id="hero-distance" '
+            f'class="distance" x="0" y="{n(top + 13)}">{readout}</text></g>'
+        )
+    lo, hi = min(0.0, gauge.distance), max(0.0, gauge.distance)
+    inset = 14.0  # half the first tick's label, left of the ruler's start
+    room = len(gauge.readout) * READOUT_CHAR_W + 10
+    per_m = (PHONE_W - room - inset) / ((hi - lo) or 1.0)
+    step = next((s for s in GAUGE_STEPS if s * per_m >= GAUGE_TICK_W), GAUGE_STEPS[-1])
+    x = lambda d: inset + (d - lo) * per_m  # noqa: E731
+    ticks = "".join(
+        f'<line class="tick" x1="{n(x(d))}" y1="{n(top + 8)}" x2="{n(x(d))}" '
+        f'y2="{n(top + 12)}" stroke="currentColor"/>'
+        f'<text class="tick-label" x="{n(x(d))}" y="{n(top + 24)}" '
+        f'text-anchor="middle">{d:g} m</text>'
+        for d in np.arange(np.ceil(lo / step) * step, hi + 1e-9, step)
+    )
+    return (
+        f'<g class="hero-progress-group">'
+        f'<rect id="hero-progress" class="progress" x="{n(inset)}" y="{n(top)}" '
+        f'width="{n(max((hi - lo) * per_m, 0.5))}" height="6" rx="3" '
+        f'style="fill: var(--z2r-learned, currentColor)"/>'
+        f'<text id="hero-distance" class="distance" x="{n(PHONE_W)}" '
+        f'y="{n(top + 7)}" text-anchor="end">{readout}</text>'
+        f"{ticks}</g>"
     )
 
 

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_build_support import parse_html
+from test_build_support import parse_html, phone_filmstrip_problems
 from test_sac_chapter import SAC, TINY
 
 from build_site import write
@@ -225,7 +225,19 @@ def test_the_filmstrip_lays_the_pendulums_moments_side_by_side(dom, course):
         f"time upright {seconds(rollout['summary']['upright_time'])}"
     )
     assert not [e for e in svg.iter() if e.attrs.get("id") == "hero-progress"]
-    assert "geom-pole{stroke:var(--z2r-learned" in next(svg.iter("style")).text()
+    styles = "".join(style.text() for style in svg.iter("style"))
+    assert "geom-pole{stroke:var(--z2r-learned" in styles
+
+
+def test_the_phones_filmstrip_shows_each_moment_in_the_same_window(dom):
+    """A robot that stays put: every cell frames the moments' common sweep, so the
+    pole's mount is drawn at the same place in each, and there is no distance bar."""
+    problems = phone_filmstrip_problems(dom)
+    assert not problems, problems
+    narrow = by_id(dom, "hero-svg-narrow")
+    mounts = {(e.attrs["x1"], e.attrs["y1"]) for e in with_class(narrow, "geom-mount")}
+    assert len(with_class(narrow, "geom-mount")) == 6 and len(mounts) == 1, mounts
+    assert not [e for e in narrow.iter() if e.attrs.get("id") == "hero-progress"]
 
 
 FALLS = re.compile(r"\bstay(?:s|ing)? up\b|\bfall|\bfell\b", re.IGNORECASE)

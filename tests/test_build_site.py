@@ -19,6 +19,7 @@ from test_build_support import (
     fixture_run,
     line_of,
     parse_html,
+    phone_filmstrip_problems,
     reseal,
     run_cli,
     shown,
@@ -158,6 +159,17 @@ def test_hero_geoms_sit_where_mujoco_puts_them(built, dom):
     assert float(line.attrs["stroke-width"]) == pytest.approx(
         2 * model.geom_size[g][0] * s, abs=0.01
     )
+
+
+def test_the_filmstrip_is_drawn_again_for_a_phones_column(dom):
+    """The walk's moments one to a cell, each over its own stretch of the ruler (the
+    wide drawing's metres from the start), and the distance as a bar under them."""
+    problems = phone_filmstrip_problems(dom)
+    assert not problems, problems
+    narrow = next(e for e in dom.iter("svg") if e.attrs.get("id") == "hero-svg-narrow")
+    labels = [t.text() for t in narrow.iter("text") if "tick-label" in t.attrs["class"]]
+    assert "0 m" in labels and len(labels) > 6, labels
+    assert any(e.attrs.get("id") == "hero-progress-narrow" for e in narrow.iter())
 
 
 def test_gait_poster_rows_come_from_the_recorded_contacts(built, dom):

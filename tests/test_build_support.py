@@ -19,6 +19,8 @@ from pathlib import Path
 import yaml
 
 from build_site.derived import KINDS
+from build_site.hero import PHONE_W, PHONE_WIDEST
+from build_site.svg import NARROW
 from build_site.values import format_at, parse_path
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -266,3 +268,76 @@ def parse_html(text: str) -> Element:
     builder.feed(text)
     builder.close()
     return builder.root
+
+
+def phone_filmstrip_problems(dom: Element) -> list[str]:
+    """What is wrong with a page's filmstrip drawn for a phone (`hero-svg-narrow`): it
+    must be hero.PHONE_W units wide and never rendered narrower (its 11-unit text
+    reads at 11 px) nor over PHONE_WIDEST px a unit (in a laptop's column without JS
+    it would blow up); a cell per moment of the wide drawing, in order, each inside
+    the drawing with its body inside it (_cell_problems); the wide drawing's readout;
+    and no id the player would find (the geoms', or any without the narrow suffix)."""
+    svgs = {el.attrs.get("id"): el for el in dom.iter("svg")}
+    wide, narrow = svgs.get("hero-svg"), svgs.get("hero-svg" + NARROW)
+    if wide is None or narrow is None:
+        return [f"no wide and narrow filmstrip among {sorted(k for k in svgs if k)}"]
+    out = []
+    box = [float(v) for v in narrow.attrs["viewbox"].split()]
+    style = f"min-width:{PHONE_W:g}px;max-width:{PHONE_W * PHONE_WIDEST:g}px"
+    if box[2] != PHONE_W or narrow.attrs.get("style") != style:
+        out.append(f"viewBox {box}, style {narrow.attrs.get('style')!r}, not {style!r}")
+    cells = [e for e in narrow.iter("g") if "hero-moment" in e.attrs.get("class", "")]
+    frames = [c.attrs["data-frame"] for c in cells]
+    if frames != wide.attrs["data-frames"].split(","):
+        out.append(
+            f"cells for frames {frames}, the wide drawing's are "
+            f"{wide.attrs['data-frames']}"
+        )
+    for cell in cells:
+        out += _cell_problems(cell, box[3])
+    said = {e.attrs.get("id"): e.text() for s in (wide, narrow) for e in s.iter("text")}
+    if said.get("hero-distance") != said.get("hero-distance" + NARROW):
+        out.append(
+            f"readouts {said.get('hero-distance')!r} and "
+            f"{said.get('hero-distance' + NARROW)!r}"
+        )
+    ids = [e.attrs["id"] for e in narrow.iter() if e.attrs.get("id")]
+    out += [f"id {i}" for i in ids if i.startswith("hero-geom") or NARROW not in i]
+    return out
+
+
+def _cell_problems(cell: Element, height: float) -> list[str]:
+    """What is wrong with one cell of the phone's filmstrip, in a drawing `height`
+    units tall: the cell must start inside the drawing and end inside PHONE_W, and
+    each geom of its body lie inside it, across and under its time (a line's ends
+    padded by half its stroke, a circle by its radius). The cell's width is read from
+    its time, which is centred over it."""
+    where = f"cell {cell.attrs['data-frame']}"
+    x, y = map(
+        float,
+        re.fullmatch(
+            r"translate\(([-\d.]+) ([-\d.]+)\)", cell.attrs["transform"]
+        ).groups(),
+    )
+    label = next(t for t in cell.iter("text") if "frame-label" in t.attrs["class"])
+    width = 2 * float(label.attrs["x"])
+    if x < 0 or x + width > PHONE_W + 0.01 or y < 0 or y >= height:
+        return [f"{where} at ({x}, {y}), {width} wide"]
+    out = []
+    for g in cell.iter():
+        if "geom" not in g.attrs.get("class", "").split():
+            continue
+        if g.tag == "line":
+            pad = float(g.attrs["stroke-width"]) / 2
+            xs = [float(g.attrs["x1"]), float(g.attrs["x2"])]
+            ys = [float(g.attrs["y1"]), float(g.attrs["y2"])]
+        else:
+            pad = float(g.attrs["r"])
+            xs, ys = [float(g.attrs["cx"])], [float(g.attrs["cy"])]
+        left, right, top = min(xs) - pad, max(xs) + pad, min(ys) - pad
+        if left < -0.01 or right > width + 0.01 or top < -0.01:
+            out.append(
+                f"{where}: {g.attrs['class']} spans x {left:.1f} to {right:.1f}, "
+                f"top {top:.1f} under its time, in a {width:.1f}-wide cell"
+            )
+    return out

@@ -10,6 +10,7 @@ import pytest
 
 from build_site.claims import ClaimInvalid, evaluate_claim
 from build_site.derived import KINDS, kinds_with
+from build_site.hero import CELL_GAP, PHONE_H, PHONE_W, SCALE, phone_grid
 from build_site.markdown import SHORT_CODE, make_markdown, scan
 from build_site.regions import fingerprint, lock_text, parse_regions, read_lock
 from build_site.sources import load_yaml, read_text
@@ -416,3 +417,31 @@ def test_suffix_ids_follows_every_reference_and_refuses_a_css_breaking_suffix():
     assert 'href="#a-t-card-ch2-2_sac"' in out and "url(#a-card-ch2-2_sac)" in out
     with pytest.raises(ValueError, match="letters, digits"):
         suffix_ids(svg, "-card-ch2.2_sac")  # `#a-card-ch2.2_sac` voids the style
+
+
+@pytest.mark.parametrize(
+    "count, cell_m, tall_m",
+    [
+        (6, 0.76, 0.48),
+        (6, 0.3, 0.3),
+        (6, 0.3, 2.2),
+        (6, 0.2, 0.2),
+        (6, 3.0, 0.5),
+        (5, 0.4, 0.4),
+    ],
+)
+def test_the_phones_filmstrip_fits_a_phone_in_even_rows(count, cell_m, tall_m):
+    """The moments fit PHONE_W across and PHONE_H down, never drawn over SCALE, in
+    rows no more uneven than they must be (six as 3 + 3 or 2 + 2 + 2, never 4 + 2)."""
+    per_row, footer = 40.0, 34.0
+    cols, scale = phone_grid(count, cell_m, tall_m, per_row, footer)
+    rows = -(-count // cols)
+    assert 0 < scale <= SCALE
+    assert cols * cell_m * scale + (cols - 1) * CELL_GAP <= PHONE_W + 1e-6
+    assert rows * (per_row + tall_m * scale + CELL_GAP) + footer <= PHONE_H + 1e-6
+    assert cols == -(-count // rows)
+
+
+def test_the_quadrupeds_moments_keep_their_full_size_on_a_phone():
+    """Chapter 2.5's body (about 0.76 m by 0.48 m with its air): two a row at SCALE."""
+    assert phone_grid(6, 0.76, 0.48, 40.0, 34.0) == (2, SCALE)

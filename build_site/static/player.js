@@ -295,9 +295,22 @@
     };
   }
 
+  /* The stage holds the filmstrip twice (hero.py): `svg`, the wide drawing the player
+   * moves, and the one laid out for a phone's column, which only a page without JS
+   * shows. The player draws in `svg` at every width: the other goes, and an inline
+   * display outranks the container query that hides `svg` in a narrow column. */
+  function takeStage(svg) {
+    var stage = svg.parentNode;
+    Array.prototype.slice.call(stage.children).forEach(function (el) {
+      if (el !== svg && el.tagName.toLowerCase() === "svg") stage.removeChild(el);
+    });
+    svg.style.display = "block";
+  }
+
   // -- the viewer: the poster's SVG, moved
   // -------------------------------------------------
   function Viewer(root, svg, rec) {
+    takeStage(svg);
     this.svg = svg;
     this.map = svgMapping(svg);
     this.ref = new RecordedSource(rec).poses(0); // the poses the poster was drawn at

@@ -187,11 +187,10 @@ FIGURES = (
     "figure.poster, .z2r-player, .z2r-stage, .z2r-gait-poster, .z2r-snapshots-poster"
 )
 """A poster's figure, the player and each of the player's drawings."""
-POSTERS_WITHOUT_JS = "figure.poster, .z2r-gait-poster, .z2r-snapshots-poster"
-"""What a page without JS shows of them that is redrawn for a narrow column: all but
-the player's stage, whose filmstrip (the whole walk side-on, frame 0 of the player)
-scrolls sideways on a phone."""
-
+STAGE_DRAWINGS = """() => [...document.querySelectorAll('.z2r-stage > svg')]
+  .map(svg => svg.id + (getComputedStyle(svg).display === 'none' ? ' (hidden)' : ''))"""
+"""The drawings the player's stage holds, each id marked where it is not shown: with JS
+on, the wide filmstrip alone, which the player moves (its phone drawing removed)."""
 FIGURES_FIT = """(selector) => [...document.querySelectorAll(selector)]
   .filter(el => el.clientWidth && el.scrollWidth > el.clientWidth + 1)
   .map(el => `${el.className.split(' ')[0]}${el.id ? '#' + el.id : ''}: ` +

@@ -3,7 +3,8 @@ them, at 1280, 768, 390 and 360 px, light and dark: nothing wider than its box u
 scrolls by design, no figure that scrolls sideways at all (posters redraw for a narrow
 column), no sideways page scroll, every SVG text at least 11 CSS px with AA contrast,
 table captions that stay in view while their table scrolls, code that fits its box on
-a wide screen, the whole robot in the viewer on every frame of the hero episode, the
+a wide screen, the player's stage holding the wide filmstrip alone (its phone drawing
+removed), the whole robot in the viewer on every frame of the hero episode, the
 close-up's gauge in its window and moving, the player with its controls on one screen
 (a laptop's window and a phone's), a curve point that loads its snapshot at every
 width, and no console error (the new_page fixture).
@@ -79,12 +80,15 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
     found = []
     for name, rel in PAGES.items():
         page = _open(new_page, (real_site / rel).as_uri(), width, scheme)
+        where = f"{name} at {width} px, {scheme}"
         if name in CHAPTERS:
             page.wait_for_selector(".z2r-player.z2r-js")
+            stage = page.evaluate(layout.STAGE_DRAWINGS)
+            if stage != ["hero-svg"]:
+                found.append(f"{where}: the player's stage shows {stage}")
         page.screenshot(
             path=str(screenshots / f"{name}-{width}-{scheme}.png"), full_page=True
         )
-        where = f"{name} at {width} px, {scheme}"
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
         fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
         found += [f"{where}: {p}" for p in fit]
@@ -101,27 +105,40 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 
 
+def without_js(new_page, url: str, width: int, scheme: str, shot: Path) -> list[str]:
+    """What is wrong with the page at `url` read without JS, where it shows the posters
+    themselves (no player): each, the player's filmstrip, gait strip and snapshots
+    too, must be the drawing its column holds (a CSS container query picks), so that
+    no figure scrolls sideways, nor the page, with readable text. Leaves its
+    screenshot at `shot`."""
+    page, _ = new_page(
+        viewport={"width": width, "height": 900},
+        color_scheme=scheme,
+        java_script_enabled=False,
+    )
+    page.goto(url, wait_until="load")
+    page.screenshot(path=str(shot), full_page=True)
+    text = page.evaluate(
+        layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
+    )
+    assert text["checked"] > 20, (url, text)
+    fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
+    return page.evaluate(layout.OVERFLOW) + fit + text["problems"]
+
+
+@pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("width", WIDTHS)
-def test_the_posters_fit_and_read_with_js_off(new_page, real_site, screenshots, width):
-    """Without JS a page shows the posters themselves (no player): each is the drawing
-    its column holds (a CSS container query picks), with readable text."""
+def test_the_posters_fit_and_read_with_js_off(
+    new_page, real_site, screenshots, width, scheme
+):
     found = []
     for chapter, rel in CHAPTERS.items():
-        page, _ = new_page(
-            viewport={"width": width, "height": 900}, java_script_enabled=False
-        )
-        page.goto((real_site / rel).as_uri(), wait_until="load")
-        page.screenshot(
-            path=str(screenshots / f"{chapter}-{width}-no-js.png"), full_page=True
-        )
-        where = f"{chapter} at {width} px without JS"
-        fit = page.evaluate(layout.FIGURES_FIT, layout.POSTERS_WITHOUT_JS)
-        found += [f"{where}: {p}" for p in fit]
-        text = page.evaluate(
-            layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
-        )
-        assert text["checked"] > 20, (where, text)
-        found += [f"{where}: {p}" for p in text["problems"]]
+        url = (real_site / rel).as_uri()
+        shot = screenshots / f"{chapter}-{width}-{scheme}-no-js.png"
+        where = f"{chapter} at {width} px without JS, {scheme}"
+        found += [
+            f"{where}: {p}" for p in without_js(new_page, url, width, scheme, shot)
+        ]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 
 

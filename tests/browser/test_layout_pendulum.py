@@ -3,7 +3,9 @@ sac.py runs) and its front page as a reader sees them, at 1280, 768, 390 and 360
 light and dark: the layout test's checks (nothing wider than its box unless it scrolls
 by design, no poster that scrolls sideways, captions that stay in view, every table
 fits at 1280 px, every SVG text at least 11 CSS px with AA contrast) and no console
-error, on posters drawn from the pendulum's page data.
+error, on posters drawn from the pendulum's page data; without JS too, where the page
+shows the player's posters (its filmstrip the moments side by side, 1,000 units wide
+in this course) and none may scroll sideways.
 
 The player's close-up of a robot that stays put, on that course and on one over
 chapter 2.2's committed run (a swing-up to both sides and a balance): the camera holds
@@ -26,7 +28,7 @@ from test_build_pendulum_chapter import (
 from build_site import write
 
 from . import layout
-from .test_layout import WIDE, WIDTHS, _open
+from .test_layout import WIDE, WIDTHS, _open, without_js
 from .test_layout import screenshots as layout_screenshots
 from .test_player import go_live
 
@@ -71,6 +73,18 @@ def test_the_pendulum_pages_read_at_every_width(
             assert text["checked"] > 20, (where, text)
         found += [f"{where}: {p}" for p in text["problems"]]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("scheme", ["light", "dark"])
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_pendulum_posters_fit_and_read_with_js_off(
+    new_page, pendulum_site, screenshots, width, scheme
+):
+    url = (pendulum_site / CHAPTER / "index.html").as_uri()
+    shot = screenshots / f"pendulum-chapter-{width}-{scheme}-no-js.png"
+    found = without_js(new_page, url, width, scheme, shot)
+    where = f"{width} px without JS, {scheme}"
+    assert not found, f"{len(found)} problems at {where}:\n" + "\n".join(found)
 
 
 @pytest.fixture(scope="module", params=["tiny runs", "committed run"])
