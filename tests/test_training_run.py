@@ -1,10 +1,12 @@
 """A training run's plumbing (common/training_run.py) held to its public contract, on
-chapter 2.2's real pendulum, learner and measures: a loop of a few random steps (no
-gradient step, no training) through every call a chapter's loop makes, then the pieces
-one by one. What is checked is what the docstrings promise: the held-out starts, the
-snapshots and the record that vouches for them, the log, Ctrl-C (in the loop and in the
-final evaluation), a crash or a non-finite loss, a resume that continues bit for bit or
-refuses other flags, and what a checkpoint keeps of each part."""
+chapter 2.2's real pendulum, learner and measures (a quadruped where one can fall): a
+loop of a few random steps (no gradient step, no training) through every call a
+chapter's loop makes, then the pieces one by one. What is checked is what the docstrings
+promise: the held-out starts, the snapshots and the record that vouches for them, the
+log, Ctrl-C (in the loop and in the final evaluation), a crash or a non-finite loss, a
+resume that continues bit for bit or refuses other flags, what a checkpoint keeps of
+each part, and the clock and the CPU steal share across a resume (on a scripted clock
+and /proc/stat)."""
 
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import re
 import signal
 import sys
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +32,7 @@ import pytest
 import torch
 from sac_helpers import load_sac
 
-from common import checkpoint, run_folder
+from common import checkpoint, run_folder, training_run
 from common.envs import robot_for_dir
 from common.envs.pendulum import PendulumEnv
 from common.formats import run_record
@@ -86,10 +89,13 @@ def parts(sac, cfg):
     return {"learner": learner, "buffer": buffer, "env": env, "rng": rng}
 
 
-def loop(sac, cfg, stop_at=None, nan_at=None, measures=None, tracked=None):
+def loop(
+    sac, cfg, stop_at=None, nan_at=None, measures=None, tracked=None, each_step=None
+):
     """A chapter's loop, minus the learning: random actions stored, an evaluation every
     EVERY steps; Ctrl-C (a real SIGINT to this process) after step `stop_at`, a
-    non-finite critic loss at step `nan_at`. The parts it tracks land in `tracked`."""
+    non-finite critic loss at step `nan_at`. The parts it tracks land in `tracked`;
+    `each_step(step)` is called as each step begins."""
     program, measures = Path(sac.__file__), measures or sac.measures(cfg)
     with TrainingRun(cfg, program, REPO, measures, "a test's header") as run:
         made = parts(sac, cfg)
@@ -99,6 +105,8 @@ def loop(sac, cfg, stop_at=None, nan_at=None, measures=None, tracked=None):
         env, rng, buffer = made["env"], made["rng"], made["buffer"]
         obs = run.start(env.reset(seed=int(rng.integers(2**31, 2**32))))
         for step in run.steps():
+            if each_step is not None:
+                each_step(step)
             action = rng.uniform(-1.0, 1.0, sac.ACT_DIM)
             next_obs, reward, terminated, _, _ = env.step(action)
             buffer.add(obs, action, reward, next_obs, terminated)
@@ -266,6 +274,107 @@ def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
     assert record["args"]["resume"] is False  # the run's flags, not its resume's
     log = (out / run_record.LOG_FILE).read_text().splitlines()
     assert f"resumed from {out / 'checkpoint.pt'} at step 4" in log
+
+
+class Machine:
+    """The run's clock and the kernel's CPU ticks, as a script: seconds and ticks pass
+    only when a test says, so what a run must count of them is known exactly. It
+    stands in for time.perf_counter and common.run_output.cpu_ticks (a reading of
+    /proc/stat) inside common/training_run.py alone."""
+
+    def __init__(self, monkeypatch):
+        self.seconds, self.steal, self.total = 5000.0, 0, 0
+        self.readable = True
+        clock = types.SimpleNamespace(perf_counter=lambda: self.seconds)
+        monkeypatch.setattr(training_run, "time", clock)
+        monkeypatch.setattr(training_run, "cpu_ticks", self.cpu_ticks)
+
+    def cpu_ticks(self) -> tuple[int, int] | None:
+        """(stolen, all) ticks so far, as cpu_ticks() reads them; None where /proc/stat
+        cannot be read."""
+        return (self.steal, self.total) if self.readable else None
+
+    def passes(self, seconds: float, steal: int, total: int) -> None:
+        self.seconds += seconds
+        self.steal += steal
+        self.total += total
+
+
+def scripted(sac, cfg, machine: Machine, ran: list, readable_from=1):
+    """What a step and the final evaluation take on the scripted machine, each step's
+    steal share its own (a quarter second each; step n loses n of its 100 ticks), kept
+    in `ran`; /proc/stat readable from step `readable_from` on (None: never).
+    Returns (each_step, measures) for loop()."""
+
+    def each_step(step):
+        machine.readable = readable_from is not None and step >= readable_from
+        ran.append((step, (0.25, step, 100)))
+        machine.passes(*ran[-1][1])
+
+    measures = sac.measures(cfg)
+
+    def baselines(seeds):
+        ran.append(("final", (0.75, 50, 100)))
+        machine.passes(*ran[-1][1])
+        return measures.baselines(seeds)
+
+    return each_step, dataclasses.replace(measures, baselines=baselines)
+
+
+def wall_line(seconds: float, steal: float | None) -> str:
+    """The log's last line, as finish() promises it: minutes, env steps per second,
+    and the steal share where the ticks were read."""
+    line = f"wall clock: {seconds / 60:.1f} min ({TOTAL / seconds:.0f} env steps/s)"
+    return line + (f", CPU steal {steal:.1%}" if steal is not None else "")
+
+
+def test_a_resumed_runs_clock_and_steal_share_count_its_running_not_its_pause(
+    sac, tmp_path, monkeypatch
+):
+    """Ctrl-C after step 4, a long pause (while other machines steal most of the CPU),
+    then --resume: the record's wall_clock_s and cpu_steal_frac (docs/artifacts.md: the
+    steal share of the run's CPU time) and the log's last line count the steps before
+    the stop, those after the resume and the final evaluation; not the pause."""
+    machine, ran, out = Machine(monkeypatch), [], tmp_path / "run"
+    cfg = config(sac, out)
+    each_step, measures = scripted(sac, cfg, machine, ran)
+    with pytest.raises(Interrupted):
+        loop(sac, cfg, stop_at=4, each_step=each_step, measures=measures)
+    machine.passes(600.0, 540, 600)  # stopped: the machine's clock and ticks go on
+    resumed = config(sac, out, resume=True)
+    each_step, measures = scripted(sac, resumed, machine, ran)
+    record = loop(sac, resumed, each_step=each_step, measures=measures)
+    assert [when for when, _ in ran] == [*range(1, TOTAL + 1), "final"]
+    seconds, steal, total = (sum(x) for x in zip(*(took for _, took in ran)))
+    assert record["wall_clock_s"] == seconds
+    assert record["machine"]["cpu_steal_frac"] == steal / total
+    log = (out / run_record.LOG_FILE).read_text().splitlines()
+    assert log[-1] == wall_line(seconds, steal / total)
+
+
+@pytest.mark.parametrize("readable_from", [None, 1])
+def test_ticks_that_cannot_be_read_give_no_steal_share_or_leave_their_stretch_out(
+    sac, tmp_path, monkeypatch, readable_from
+):
+    """Where /proc/stat cannot be read (off Linux) the record's cpu_steal_frac is null
+    and the log's last line names no steal. Where it cannot be read as the run starts,
+    the stretch that reading begins (the steps up to the first evaluation's
+    checkpoint) is left out and the rest still counts."""
+    machine, ran = Machine(monkeypatch), []
+    machine.readable = False
+    cfg = config(sac, tmp_path / "run")
+    each_step, measures = scripted(sac, cfg, machine, ran, readable_from)
+    record = loop(sac, cfg, each_step=each_step, measures=measures)
+    seconds = sum(took[0] for _, took in ran)
+    if readable_from is None:
+        share = None
+    else:
+        read = [took for when, took in ran if when == "final" or when > EVERY]
+        share = sum(t[1] for t in read) / sum(t[2] for t in read)
+    assert record["machine"]["cpu_steal_frac"] == share
+    assert record["wall_clock_s"] == seconds
+    log = (tmp_path / "run" / run_record.LOG_FILE).read_text().splitlines()
+    assert log[-1] == wall_line(seconds, share)
 
 
 def test_a_non_finite_loss_leaves_the_last_evaluations_checkpoint(sac, tmp_path):
@@ -612,6 +721,35 @@ def test_an_evaluation_line_leads_with_the_outcome_and_counts_falls_where_they_h
     assert line.endswith("return   30.0")
     assert ("stays up 2/4" in line) == outcome.terminates
     assert stays_up(agg) == "stays up 2/4"
+
+
+def test_where_episodes_can_end_early_each_baseline_line_counts_the_starts_kept_up(
+    walk, keep_threads, tmp_path
+):
+    """A quadruped can fall: finish()'s line for each baseline and for the learned
+    actor ends with how many of the held-out starts stayed up, as the record counts
+    them. (Chapter 2.5's walk.py for two env steps, no evaluation before the final.)"""
+    cfg = walk.Config(
+        total_steps=2,
+        learning_starts=1,
+        eval_every=2,
+        eval_episodes=2,
+        final_eval_episodes=3,
+        hidden_dim=8,
+        batch_size=2,
+        threads=1,
+        device="cpu",
+        out=str(tmp_path / "run"),
+    )
+    with contextlib.redirect_stdout(io.StringIO()):
+        record = walk.train(cfg)
+    assert robot_for_dir(walk.ENV_DIR).outcome.terminates
+    log = (tmp_path / "run" / run_record.LOG_FILE).read_text().splitlines()
+    for name, agg in {**record["baselines"], "learned": record["final"]}.items():
+        (line,) = [line for line in log if line.startswith(f"  {name} ")]
+        assert line.endswith(
+            f"return {agg['episode_return']['mean']:6.1f}  {stays_up(agg)}"
+        )
 
 
 def test_the_emergence_line_says_when_or_that_it_never_happened():
