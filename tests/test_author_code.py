@@ -57,7 +57,14 @@ def errors(root: Path) -> list[str]:
     ],
     ids=["F08-exit-0", "F12-argparse"],
 )
-def test_a_module_that_exits_is_one_error_at_its_line(course, capsys, text, line, says):
+def test_a_module_that_exits_is_one_error_at_its_line(
+    course, capsys, monkeypatch, text, line, says
+):
+    """The module reads the builder's own command line, as it would under
+    `python -m build_site check --strict` (not the test runner's, which differs on an
+    xdist worker)."""
+    builder = str(REPO_ROOT / "build_site" / "__main__.py")
+    monkeypatch.setattr(sys, "argv", [builder, "check", "--strict"])
     add_module(course, text)
     [found] = errors(course)
     assert found.startswith(f"{EXTRA}:{line}: error[figure-module]: {says}")

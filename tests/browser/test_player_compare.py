@@ -178,7 +178,9 @@ def test_the_switch_runs_the_other_actor_on_the_same_body_from_the_same_start(
 def test_with_js_off_nothing_of_the_switch_or_the_sliders_shows(new_page, url):
     page, _ = new_page(java_script_enabled=False)
     page.goto(url)
-    assert page.locator("#hero-svg, .z2r-stage svg").first.is_visible()
+    # The filmstrip is drawn wide and narrow, and a CSS container query shows one.
+    drawings = page.locator("#hero-svg, .z2r-stage svg")
+    assert drawings.filter(visible=True).count() >= 1
     for hidden in (".z2r-compare", ".z2r-live-controls", '[data-act="latency"]'):
         assert page.locator(hidden).first.is_hidden(), hidden
 
