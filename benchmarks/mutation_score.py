@@ -20,13 +20,14 @@ run fits the shared machine; `--minutes` caps each target, and mutants not reach
 then are reported as not checked rather than counted.
 
 `--learner` scores what a reader of the SAC chapters is taught and what a run rests on
-(LEARNER_TARGETS): the shown `model`, `replay` and `update` regions of one copy of the
-learner (the build checks the other copies are the same bytes), and the run's plumbing.
-A region target mutates only the functions and classes inside those regions. Every
-survivor must have a class in benchmarks/mutation_survivors.toml (equivalent, or a
+(LEARNER_TARGETS): the shown `model`, `replay`, `update` and `train` regions of one copy
+of the learner and its loop (the build checks the other copies are the same bytes), the
+`env` region of each chapter's program (and chapter 2.7's `randomizer`), and the run's
+plumbing. A region target mutates only the functions and classes inside those regions.
+Every survivor must have a class in benchmarks/mutation_survivors.toml (equivalent, or a
 speed- or message-only change, with one line on why); one without is printed as
 UNCLASSIFIED, which means a test is missing or the file is out of date. Run it after
-any change to a shown learner region (docs/authoring.md).
+any change to a shown program region (docs/authoring.md).
 """
 
 from __future__ import annotations
@@ -76,6 +77,16 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     ),
 }
 
+RANDOMIZER_TESTS = [
+    f"tests/test_randomize.py::{name}"
+    for name in (
+        "test_the_randomizer_writes_what_the_envs_setters_write",
+        "test_each_training_episode_draws_a_new_body_inside_the_ranges",
+        "test_training_shoves_come_at_the_configured_rate_and_never_at_zero",
+    )
+]
+"""test_randomize.py's in-process checks of the randomizer, not its whole runs."""
+
 LEARNER_TARGETS: dict[str, tuple[str, tuple[str, ...], list[str]]] = {
     # name: (path to mutate, the regions of it to mutate (all: ()), the tests)
     "learner": (
@@ -83,13 +94,38 @@ LEARNER_TARGETS: dict[str, tuple[str, tuple[str, ...], list[str]]] = {
         ("model", "replay", "update"),
         ["tests/test_learner_contracts.py"],
     ),
+    "train": (
+        "chapters/ch2.2_sac/sac.py",
+        ("train",),
+        ["tests/test_training_loop.py"],
+    ),
+    "env_2.2": (
+        "chapters/ch2.2_sac/sac.py",
+        ("env",),
+        ["tests/test_env_regions.py"],
+    ),
+    "env_2.5": (
+        "chapters/ch2.5_walk/walk.py",
+        ("env",),
+        ["tests/test_env_regions.py"],
+    ),
+    "env_2.7": (
+        "chapters/ch2.7_randomize/randomize.py",
+        ("env", "randomizer"),
+        ["tests/test_env_regions.py", *RANDOMIZER_TESTS],
+    ),
     "run_folder": ("common/run_folder.py", (), ["tests/test_common_plumbing.py"]),
     "checkpoint": ("common/checkpoint.py", (), ["tests/test_common_plumbing.py"]),
     "onnx_export": ("common/onnx_export.py", (), ["tests/test_onnx_export.py"]),
     "training_run": ("common/training_run.py", (), ["tests/test_training_run.py"]),
 }
-"""The env and train regions of each chapter's program are not here yet: they are
-being reshaped (one program shape for every chapter); they join once that settles."""
+"""The learner (`model`, `replay`, `update`) and the loop (`train`) are scored once, in
+sac.py: walk.py's and randomize.py's copies are the same bytes (the build checks
+`same-as=ch2.2_sac/sac.py#...`). The `env` region differs per chapter, so each is
+scored in its own program (randomize.py's with its `randomizer`): each target's tests
+load the program under its dotted name (tests/sac_helpers.py), or mutmut cannot reach
+it."""
+
 
 SURVIVORS = REPO / "benchmarks" / "mutation_survivors.toml"
 """Each known survivor of --learner by its mutmut name: its class and why."""
@@ -255,6 +291,7 @@ def measure(
     return {
         "target": target,
         "regions": list(regions),
+        "patterns": patterns or [f"{module_of(target)}.*"],
         "tests": tests,
         "mutants": len(found),
         "checked": checked,
@@ -354,9 +391,10 @@ def main(argv=None) -> int:
     if classes is not None:
         survivors = {k for r in results.values() for k in r["survivors"]}
         print(f"{len(survivors - set(classes))} unclassified survivors")
-        scored = {module_of(r["target"]) for r in results.values() if not r["capped"]}
+        # what was scored whole: a region target's functions, not the rest of its file
+        scored = [p for r in results.values() if not r["capped"] for p in r["patterns"]]
         for k in sorted(set(classes) - survivors):  # killed now, or renumbered
-            if any(k.startswith(f"{m}.") for m in scored):
+            if any(fnmatch.fnmatchcase(k, p) for p in scored):
                 print(f"  {SURVIVORS.relative_to(REPO)}: {k} no longer survives")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1) + "\n")

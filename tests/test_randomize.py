@@ -4,12 +4,12 @@ test bodies use), its training shoves, and its flags."""
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from sac_helpers import load_randomize
 
 from common.envs.quadruped import QuadrupedEnv
 
@@ -34,11 +34,7 @@ FIELDS = (
 
 @pytest.fixture(scope="module")
 def randomize():
-    spec = importlib.util.spec_from_file_location("randomize", PROGRAM)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["randomize"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_randomize()
 
 
 def test_the_randomizer_writes_what_the_envs_setters_write(randomize):
