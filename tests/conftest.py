@@ -13,6 +13,40 @@ from common.envs.quadruped import QuadrupedEnv
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+SCREENSHOTS = pytest.StashKey[list[str]]()
+"""Where test_layout.py's modules left this run's screenshots, for the summary to name.
+Kept here, in the root conftest: under pytest-xdist the controller collects nothing, so
+it loads no conftest below tests/ and would never run these hooks from one."""
+
+
+@pytest.fixture(scope="session")
+def note_screenshots(pytestconfig):
+    """Note a module's screenshot folder for the run's summary."""
+    return lambda folder: pytestconfig.stash.setdefault(SCREENSHOTS, []).append(
+        str(folder)
+    )
+
+
+def pytest_sessionfinish(session):
+    if hasattr(session.config, "workeroutput"):  # an xdist worker
+        folders = session.config.stash.get(SCREENSHOTS, [])
+        session.config.workeroutput["screenshots"] = folders
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    """xdist's controller: a worker is done; keep the folders it names."""
+    folders = node.config.stash.setdefault(SCREENSHOTS, [])
+    folders += getattr(node, "workeroutput", {}).get("screenshots", [])
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    for folder in config.stash.get(SCREENSHOTS, []):
+        terminalreporter.write_line(
+            f"layout screenshots, one per page, width and scheme: {folder}"
+        )
+
+
 @pytest.fixture
 def repo_root() -> Path:
     """The repository root, for subprocess runs (`python -m ...`) from the right

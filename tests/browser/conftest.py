@@ -52,36 +52,6 @@ FIXTURE_RUN = (
 """The fixture course's v2 run (lookup-table actors standing in for learned ones)."""
 
 
-SCREENSHOTS = pytest.StashKey[list[str]]()
-"""Where test_layout.py's modules left this run's screenshots, for the summary to name.
-Under pytest-xdist each worker's folders reach the controller in its workeroutput."""
-
-
-def screenshot_folder(config, folder: Path) -> None:
-    """Note one module's screenshot folder for the run's summary."""
-    config.stash.setdefault(SCREENSHOTS, []).append(str(folder))
-
-
-def pytest_sessionfinish(session):
-    if hasattr(session.config, "workeroutput"):  # an xdist worker
-        folders = session.config.stash.get(SCREENSHOTS, [])
-        session.config.workeroutput["screenshots"] = folders
-
-
-@pytest.hookimpl(optionalhook=True)
-def pytest_testnodedown(node, error):
-    """xdist's controller: a worker is done; keep the folders it names."""
-    for folder in getattr(node, "workeroutput", {}).get("screenshots", []):
-        screenshot_folder(node.config, Path(folder))
-
-
-def pytest_terminal_summary(terminalreporter, config):
-    for folder in config.stash.get(SCREENSHOTS, []):
-        terminalreporter.write_line(
-            f"layout screenshots, one per page, width and scheme: {folder}"
-        )
-
-
 def pytest_collection_modifyitems(items):
     if CHROMIUM.exists():
         return

@@ -25,7 +25,6 @@ from test_build_support import REPO_ROOT
 from build_site import write
 
 from . import layout
-from .conftest import screenshot_folder
 
 pytestmark = [
     pytest.mark.browser,
@@ -58,9 +57,9 @@ def real_site(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def screenshots(tmp_path_factory, pytestconfig) -> Path:
+def screenshots(tmp_path_factory, note_screenshots) -> Path:
     folder = tmp_path_factory.mktemp("layout-screenshots")
-    screenshot_folder(pytestconfig, folder)
+    note_screenshots(folder)
     return folder
 
 
