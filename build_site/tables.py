@@ -41,6 +41,13 @@ def _unbroken(text: str) -> str:
     return text.replace(" ", "\u00a0")
 
 
+def mean_and_spread(kind: str, mean: float, sd: float) -> str:
+    """A mean and its sd as one cell, "+1.23 m ± 0.40 m", breakable only before the ±
+    (a chapter's own tables use it too)."""
+    spread = format_kind(kinds.spread(kind), sd)
+    return f"{_unbroken(format_kind(kind, mean))} {_unbroken(f'± {spread}')}"
+
+
 def _aggregate_cells(agg: dict, robot: Robot) -> list[str]:
     """A mean with its spread, and an IQM with its interval, each allowed one line break
     (before the spread or the interval), so the table fits the column; how many stay
@@ -48,13 +55,12 @@ def _aggregate_cells(agg: dict, robot: Robot) -> list[str]:
     (`Outcome.terminates`): elsewhere every episode is as long as the others."""
     kind = robot.outcome.kind
     d, r = agg[robot.outcome.measure], agg["episode_return"]
-    spread = format_kind(kinds.spread(kind), d["sd"])
     iqm, low, high = (format_kind(kind, d[s]) for s in ("iqm", "iqm_low", "iqm_high"))
     ends = robot.outcome.terminates
     stays_up = [_unbroken(stays_up_text(agg))] if ends else []
     length = [_unbroken(format_kind(kinds.LENGTH, agg["length_mean"]))] if ends else []
     return [
-        f"{_unbroken(format_kind(kind, d['mean']))} {_unbroken(f'± {spread}')}",
+        mean_and_spread(kind, d["mean"], d["sd"]),
         f"{_unbroken(iqm)} {_unbroken(f'[{low}, {high}]')}",
         *stays_up,
         format_kind(kinds.RETURN, r["mean"]),

@@ -107,10 +107,18 @@ def test_poster_and_table_show_every_cell_of_both_policies(course, tmp_path):
         [c.text().strip() for c in tr.iter() if c.tag in ("th", "td")]
         for tr in next(table.iter("tbody")).iter("tr")
     ]
-    assert len(rows) == len(expected)
-    policy, c = expected[-1]
-    assert rows[-1][0] == policy and rows[-1][3] == f"{stays_up(c)} of {c['episodes']}"
-    assert rows[-1][4] == format_kind(kinds.METRES, c["forward_distance_mean"])
+    # a row per cell, the two policies side by side: stay up, then distance
+    by_cell = list(zip(*(sum(data["policies"][p], []) for p in ("learned", "trot"))))
+    assert len(rows) == len(by_cell) == len(expected) // 2
+    for row, (learned, trot) in zip(rows, by_cell):
+        row = [text.replace("\u00a0", " ") for text in row]  # a cell's unbroken spaces
+        assert row[0] == format_kind(kinds.MULTIPLE, learned["mass_scale"])
+        assert row[2:4] == [
+            f"{stays_up(c)} of {c['episodes']}" for c in (learned, trot)
+        ]
+        for shown, c in zip(row[4:6], (learned, trot)):
+            mean = format_kind(kinds.METRES, c["forward_distance_mean"])
+            assert shown.startswith(f"{mean} ± ")
 
 
 def test_missing_grid_names_the_file_and_the_command_that_makes_it(course):
@@ -313,8 +321,14 @@ def test_before_adds_the_same_seeds_earlier_actor_as_a_third_grid(tmp_path):
     svg = page.svg(measured)
     assert svg.count('class="robustness-panel"') == 3
     assert "learned in ch2.5_walk" in svg and "learned here" in svg
-    rows = page.table(measured).rows
-    assert {r[0] for r in rows} == {"learned here", "learned in ch2.5_walk", "trot"}
+    table = page.table(measured)
+    stay_up = [h.removeprefix("stay up, ") for h in table.headers if "stay up" in h]
+    assert set(stay_up) == {"learned here", "learned in ch2.5_walk", "trot"}
+    assert len(table.rows) == 2  # a row per cell, every policy side by side in it
+    mine, theirs = (stay_up.index(t) for t in ("learned here", "learned in ch2.5_walk"))
+    for row in table.rows:  # the same actor on both sides: the same cells
+        assert row[2 + mine] == row[2 + theirs]
+        assert row[2 + 3 + mine] == row[2 + 3 + theirs]
 
 
 def test_before_must_pair_each_folder_with_the_same_seeds_run(tmp_path, capsys):

@@ -26,7 +26,7 @@ from html import escape
 from pathlib import Path
 
 from build_site.svg import n, shell
-from build_site.tables import Table
+from build_site.tables import Table, mean_and_spread
 from build_site.values import format_kind
 from common.diagnostics import Diagnostics
 from common.formats import kinds, run_record
@@ -521,28 +521,38 @@ def svg(grid: dict) -> str:
 
 
 def table(grid: dict) -> Table:
+    """A row per cell, its policies side by side (how many stay up, then how far they
+    walk, mean ± sd), so each row reads as one body and shove against every policy."""
     shove, k = grid["shove"], grid["episodes_per_cell"]
+    names = policies_of(grid)
+    each = [[c for row in grid["policies"][name] for c in row] for name in names]
     rows = []
-    for name in policies_of(grid):
-        for row in grid["policies"][name]:
-            for c in row:
-                rows.append(
-                    [
-                        title(grid, name),
-                        multiple(c["mass_scale"]),
-                        multiple(c["shove_scale"]),
-                        f"{stays_up(c)} of {c['episodes']}",
-                        format_kind(kinds.METRES, c["forward_distance_mean"]),
-                        format_kind(
-                            kinds.spread(kinds.METRES), c["forward_distance_sd"]
-                        ),
-                    ]
-                )
+    for cells in zip(*each, strict=True):  # the same cell of every policy's grid
+        rows.append(
+            [
+                multiple(cells[0]["mass_scale"]),
+                multiple(cells[0]["shove_scale"]),
+                *(f"{stays_up(c)}\u00a0of\u00a0{c['episodes']}" for c in cells),
+                *(
+                    mean_and_spread(
+                        kinds.METRES,
+                        c["forward_distance_mean"],
+                        c["forward_distance_sd"],
+                    )
+                    for c in cells
+                ),
+            ]
+        )
     return Table(
         f"Robustness, {k} held-out starts per cell: torso mass scale and "
         f"shove scale (× {shove['force_n']:g} N for {shove['control_steps']} "
-        "control steps)",
-        ["policy", "torso mass", "shove", "stay up", "distance mean", "distance sd"],
+        "control steps), each policy beside the others",
+        [
+            "torso mass",
+            "shove",
+            *(f"stay up, {title(grid, name)}" for name in names),
+            *(f"distance, {title(grid, name)}" for name in names),
+        ],
         rows,
-        [False, True, True, True, True, True],
+        [True] * (2 + 2 * len(names)),
     )

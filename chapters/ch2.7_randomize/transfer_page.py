@@ -19,7 +19,7 @@ from html import escape
 from pathlib import Path
 
 from build_site.svg import n, shell
-from build_site.tables import Table
+from build_site.tables import Table, mean_and_spread
 from build_site.values import format_kind
 from common.diagnostics import Diagnostics
 from common.formats import kinds
@@ -192,12 +192,16 @@ def table(data: dict) -> Table:
     for name, body in data["test_bodies"].items():
         for before, after in zip(*(data["arms"][arm] for arm in ARMS), strict=True):
             pair = [before["test_bodies"][name], after["test_bodies"][name]]
+            walked = [m["forward_distance"] for m in pair]
             rows.append(
                 [
                     body["label"],
                     str(after["seed"]),
                     *(f"{m['stays_up']}\u00a0of\u00a0{m['episodes']}" for m in pair),
-                    *(_distance(m["forward_distance"]) for m in pair),
+                    *(
+                        mean_and_spread(kinds.METRES, d["mean"], d["sd"])
+                        for d in walked
+                    ),
                 ]
             )
     return Table(
@@ -212,10 +216,3 @@ def table(data: dict) -> Table:
         rows,
         [False, True, True, True, True, True],
     )
-
-
-def _distance(d: dict) -> str:
-    """ "+1.23 m ± 0.40 m", breakable only before the ±."""
-    mean = format_kind(kinds.METRES, d["mean"])
-    sd = format_kind(kinds.spread(kinds.METRES), d["sd"])
-    return f"{mean} ± {sd}".replace(" ", "\u00a0").replace("\u00a0±", " ±", 1)
