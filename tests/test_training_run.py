@@ -276,6 +276,73 @@ def test_ctrl_c_checkpoints_and_a_resume_ends_as_a_run_never_stopped(
     assert f"resumed from {out / 'checkpoint.pt'} at step 4" in log
 
 
+class Gpus:
+    """A machine's CUDA generators, as torch.cuda shows them to common/training_run.py
+    (one state per device), on a machine that has none: what a checkpoint must keep
+    of them, and a resume give back, is then known exactly. Setting the states
+    iterates over them, as torch.cuda.set_rng_state_all does, so None is a
+    TypeError."""
+
+    def __init__(self, monkeypatch, *seeds: int):
+        self.seed(*seeds)
+        cuda = types.SimpleNamespace(
+            is_available=lambda: True,
+            get_rng_state_all=lambda: [s.clone() for s in self.states],
+            set_rng_state_all=self.set_all,
+        )
+        monkeypatch.setattr(training_run, "torch", WithCuda(cuda=cuda))
+
+    def seed(self, *seeds: int) -> None:
+        """Each device's generator at a state of its own, one device per seed."""
+        self.states = [torch.Generator().manual_seed(s).get_state() for s in seeds]
+
+    def set_all(self, states) -> None:
+        self.states = [torch.as_tensor(s).clone() for s in states]
+
+    def are(self, states) -> bool:
+        return len(states) == len(self.states) and all(
+            torch.equal(a, b) for a, b in zip(states, self.states)
+        )
+
+
+class WithCuda(types.SimpleNamespace):
+    """torch, but for its `cuda` namespace."""
+
+    def __getattr__(self, name):
+        return getattr(torch, name)
+
+
+def test_where_cuda_is_a_checkpoint_keeps_its_generators_and_a_resume_restores_them(
+    sac, tmp_path, monkeypatch
+):
+    """A resume continues bit for bit only if the GPU's generators continue too: the
+    checkpoint holds each device's state, and a resume sets exactly those states back,
+    whatever the generators drew in between."""
+    gpus, out = Gpus(monkeypatch, 1, 2), tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=4)
+    saved = list(gpus.states)
+    assert gpus.are(checkpoint.load(out / "checkpoint.pt")["cuda_rng"])
+    gpus.seed(7, 8)  # the generators moved on meanwhile
+    loop(sac, config(sac, out, resume=True))
+    assert gpus.are(saved)
+
+
+def test_a_checkpoint_made_without_cuda_resumes_where_cuda_is_and_leaves_it_be(
+    sac, tmp_path, monkeypatch
+):
+    """A run stopped on a CPU machine has no GPU generators to give back: resumed on a
+    machine with CUDA it continues, and the GPU's generators stay as they were."""
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=4)
+    assert checkpoint.load(out / "checkpoint.pt")["cuda_rng"] is None
+    gpus = Gpus(monkeypatch, 3)
+    before = list(gpus.states)
+    loop(sac, config(sac, out, resume=True))
+    assert gpus.are(before)
+
+
 class Machine:
     """The run's clock and the kernel's CPU ticks, as a script: seconds and ticks pass
     only when a test says, so what a run must count of them is known exactly. It
