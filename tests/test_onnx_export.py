@@ -14,9 +14,15 @@ import onnxruntime as ort
 import pytest
 import torch
 import torch.nn as nn
+from sac_helpers import load_sac
 
 from common.formats import actor_onnx
-from common.onnx_export import TOLERANCE, DeterministicMLP, export_actor
+from common.onnx_export import (
+    TOLERANCE,
+    DeterministicMLP,
+    export_actor,
+    export_sac_actor,
+)
 
 ACTOR = actor_onnx.file_for("sac.py")
 
@@ -172,3 +178,72 @@ def test_an_export_that_disagrees_with_the_torch_policy_writes_nothing(
     assert f"on 20 observations; {tmp_path / ACTOR} not written" in message
     assert not (tmp_path / ACTOR).exists()
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("mask, blind", [(MASK, True), (np.ones(OBS_DIM), False)])
+def test_a_chapters_sac_actor_is_written_with_its_mask_spec_and_identity(
+    tmp_path, mask, blind
+):
+    """export_sac_actor, on chapter 2.2's own Actor: the file acts as the actor's
+    deterministic policy on the masked observation (a hidden entry changes nothing),
+    and its metadata carry the env's spec, the run's identity and whether the mask
+    hides an entry (a blind-velocity run)."""
+    torch.manual_seed(0)
+    actor = load_sac().Actor(OBS_DIM, ACT_DIM, HIDDEN)
+    spec = {"obs_dim": OBS_DIM, "act_dim": ACT_DIM, "name": "a test's env"}
+    path = tmp_path / ACTOR
+    export_sac_actor(
+        actor,
+        path,
+        spec=spec,
+        producer="sac.py",
+        seed=3,
+        total_steps=40,
+        step=20,
+        check_obs=observations(16),
+        obs_mask=mask,
+    )
+    model = onnx.load(str(path))
+    meta = {p.key: p.value for p in model.metadata_props}
+    assert json.loads(meta[actor_onnx.FINGERPRINT]) == spec
+    assert json.loads(meta["blind_velocity"]) is blind
+    assert meta["producer"] == "zero2robot sac.py"
+    assert (meta["seed"], meta["total_steps"], meta["step"]) == ("3", "40", "20")
+    assert json.loads(meta["obs_mask"]) == mask.tolist()
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    obs = observations(5, seed=2)
+    hidden_changed = np.where(mask == 0, obs + 3.0, obs).astype(np.float32)
+    with torch.no_grad():
+        masked = torch.from_numpy(obs) * torch.tensor(mask, dtype=torch.float32)
+        want = actor.act(masked).numpy()
+    for x in (obs, hidden_changed):
+        got = session.run(None, {actor_onnx.INPUT: x})[0]
+        np.testing.assert_allclose(got, want, atol=TOLERANCE)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_an_actor_trained_on_the_gpu_is_written_as_it_acts_there(tmp_path):
+    """A `--device cuda` run's actor: the mask and the observations meet it on its own
+    device, so the file is checked against the policy as trained (and written)."""
+    torch.manual_seed(0)
+    actor = load_sac().Actor(OBS_DIM, ACT_DIM, HIDDEN).cuda()
+    path = tmp_path / ACTOR
+    spec = {"obs_dim": OBS_DIM, "act_dim": ACT_DIM}
+    export_sac_actor(
+        actor,
+        path,
+        spec=spec,
+        producer="sac.py",
+        seed=0,
+        total_steps=2,
+        step=2,
+        check_obs=observations(16),
+        obs_mask=MASK,
+    )
+    obs = observations(5, seed=2)
+    session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    with torch.no_grad():
+        masked = torch.from_numpy(obs * MASK.astype(np.float32)).cuda()
+        want = actor.act(masked).cpu().numpy()
+    got = session.run(None, {actor_onnx.INPUT: obs})[0]
+    np.testing.assert_allclose(got, want, atol=TOLERANCE)
