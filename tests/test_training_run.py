@@ -590,6 +590,14 @@ def test_a_resume_whose_staged_snapshot_changed_is_refused(sac, tmp_path):
             lambda blob: blob["parts"]["buffer"].update(next=4),
             "replay size 2 and next row 4 do not fit its 2 saved rows of 6",
         ),
+        (  # a full ring believed where two rows were saved
+            lambda blob: blob["parts"]["buffer"].update(size=6),
+            "replay size 6 and next row 2 do not fit its 2 saved rows of 6",
+        ),
+        (  # a count of rows is a whole number, not one that equals it
+            lambda blob: blob["parts"]["buffer"].update(size=2.0),
+            "replay size 2.0 and next row 2 do not fit its 2 saved rows of 6",
+        ),
         (  # T36: it would train past --total_steps, and its record would not say
             lambda blob: blob["state"].update(step=-50),
             "its step is -50, outside this run's 0 to 6 (--total_steps)",
@@ -619,6 +627,24 @@ def test_a_checkpoint_whose_numbers_disagree_is_refused(sac, tmp_path, edit, why
         f"{out / 'checkpoint.pt'} does not fit this run ({why}); "
         "delete it and start over with --fresh"
     )
+
+
+def test_a_full_rings_next_row_lies_inside_it(sac, tmp_path):
+    """Stopped at the last step, the replay is a full ring (its six rows of six) and
+    its next row wraps to 0: it resumes; a next row one past the ring's end is
+    refused."""
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted):
+        loop(sac, config(sac, out), stop_at=TOTAL)
+    blob = checkpoint.load(out / "checkpoint.pt")
+    assert (blob["parts"]["buffer"]["size"], blob["parts"]["buffer"]["next"]) == (6, 0)
+    blob["parts"]["buffer"]["next"] = 6
+    checkpoint.save(out / "checkpoint.pt", blob)
+    with pytest.raises(RunError, match="replay size 6 and next row 6 do not fit"):
+        loop(sac, config(sac, out, resume=True))
+    blob["parts"]["buffer"]["next"] = 0
+    checkpoint.save(out / "checkpoint.pt", blob)
+    assert loop(sac, config(sac, out, resume=True))["total_steps"] == TOTAL
 
 
 def test_a_finished_run_of_other_flags_is_replaced_only_with_fresh(sac, tmp_path):
