@@ -1,107 +1,30 @@
 """tools/sweep.py: the plan, the spec forms, and real tiny walk.py runs through the
-sweep (locally, interrupted and resumed, and on a local Ray instance) against the same
-commands run alone, artifact by artifact."""
+sweep (locally, interrupted and resumed) against the same commands run alone, artifact
+by artifact. The same on a local Ray instance: tests/test_sweep_ray.py."""
 
 from __future__ import annotations
 
 import hashlib
 import json
-import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from sweep_helpers import (
+    BOTH,
+    REPO,
+    assert_same_artifacts,
+    planned_commands,
+    run_alone,
+    run_sweep,
+    start_sweep,
+)
 
 from common.formats.run_record import hashed_artifacts
 from tools import sweep
-
-REPO = Path(__file__).resolve().parents[1]
-TINY = {
-    "total_steps": 600,
-    "learning_starts": 200,
-    "eval_every": 200,
-    "hidden_dim": 32,
-    "batch_size": 32,
-}
-"""tests/test_walk.py's TINY budget, as sweep flags (the sweep adds --threads)."""
-TIME_FIELDS = {"wall_clock_s"}
-"""run.json's timing fields; machine.cpu_steal_frac (run format 2) is one too."""
-
-
-def sweep_cli(root: Path, *extra: str) -> list[str]:
-    """Two tiny configurations: full observation and --blind_velocity, seed 0."""
-    flags = [f"--set={k}={v}" for k, v in TINY.items()]
-    return [
-        sys.executable,
-        "tools/sweep.py",
-        "--name",
-        "tiny",
-        "--root",
-        str(root),
-        *flags,
-        "--grid",
-        "blind_velocity=false,true",
-        *extra,
-    ]
-
-
-def run_sweep(root: Path, *extra: str, timeout: int) -> subprocess.CompletedProcess:
-    """The sweep of the two tiny configurations, to the end, output captured."""
-    return subprocess.run(
-        sweep_cli(root, *extra),
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-
-
-def start_sweep_command(command: list[str]) -> subprocess.Popen:
-    """A sweep command started, stdout and stderr as one text pipe (to Ctrl-C it)."""
-    return subprocess.Popen(
-        command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-    )
-
-
-def start_sweep(root: Path, *extra: str) -> subprocess.Popen:
-    return start_sweep_command(sweep_cli(root, *extra))
-
-
-def planned_commands(stdout: str) -> list[list[str]]:
-    """The walk.py commands the sweep printed in its plan."""
-    return [
-        line.split()[1:]
-        for line in stdout.splitlines()
-        if line.startswith("  python chapters/ch2.5_walk/walk.py")
-    ]
-
-
-def comparable(path: Path) -> bytes | dict | list:
-    """A file's content without what legitimately records time."""
-    if path.name == "run.json":
-        record = json.loads(path.read_text())
-        for key in TIME_FIELDS:
-            record.pop(key)
-        record["machine"].pop("cpu_steal_frac", None)
-        record["artifact_sha256"].pop("train.log")  # the log's wall-clock line
-        return record
-    if path.name == "train.log":
-        return [
-            s for s in path.read_text().splitlines() if not s.startswith("wall clock:")
-        ]
-    return path.read_bytes()
-
-
-def assert_same_artifacts(a: Path, b: Path) -> None:
-    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
-    files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
-    assert files_a == files_b and len(files_a) >= 5
-    for rel in files_a:
-        assert comparable(a / rel) == comparable(b / rel), rel
 
 
 @pytest.fixture(scope="module")
@@ -114,14 +37,7 @@ def tiny(tmp_path_factory) -> dict:
     assert proc.returncode == 0, proc.stdout + proc.stderr
     root.rename(top / "via_sweep")
     commands = planned_commands(proc.stdout)
-    for argv in commands:
-        subprocess.run(
-            [sys.executable, *argv],
-            cwd=REPO,
-            capture_output=True,
-            check=True,
-            timeout=300,
-        )
+    run_alone(commands)
     root.rename(top / "alone")
     return {"top": top, "root": root, "stdout": proc.stdout, "commands": commands}
 
@@ -323,7 +239,7 @@ def test_ctrl_c_stops_every_run_with_a_checkpoint_and_resume_finishes(tiny):
     resumed = run_sweep(root, "--resume", timeout=600)
     assert resumed.returncode == 0, resumed.stdout + resumed.stderr
     assert resumed.stdout.count(" --resume\n") == 2
-    for rel in ("tiny/blind_velocity=false/seed0", "tiny/blind_velocity=true/seed0"):
+    for rel in BOTH:
         for name in ("training_curve.csv", "walk_actor.onnx", "hero_rollout.json"):
             assert (root / rel / name).read_bytes() == (
                 tiny["top"] / "alone" / rel / name
@@ -364,89 +280,6 @@ def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
         f"  {runs[1].name}: finished, but by another walk.py or env ({sweep.WALK} "
         "changed); training it again"
     ) in prepared.plan_text()
-
-
-@pytest.fixture(scope="module")
-def ray_address():
-    """A local Ray instance (2 CPUs) for the sweep to connect to, as to a cluster."""
-    ray = pytest.importorskip(
-        "ray", reason="Ray is the optional extra: pip install -e '.[ray]'"
-    )
-    context = ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield context.address_info["gcs_address"]
-    ray.shutdown()
-
-
-def test_on_a_ray_cluster_the_runs_write_the_same_artifacts(ray_address, tiny):
-    root = tiny["root"]
-    shutil.rmtree(root, ignore_errors=True)
-    proc = run_sweep(root, "--ray-address", ray_address, timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert f"(Ray at {ray_address}: 2 CPUs" in proc.stdout
-    for rel in ("tiny/blind_velocity=false/seed0", "tiny/blind_velocity=true/seed0"):
-        assert_same_artifacts(root / rel, tiny["top"] / "alone" / rel)
-    shutil.rmtree(root)
-
-
-def wait_until(condition, proc: subprocess.Popen, what: str) -> None:
-    deadline = time.monotonic() + 300
-    while not condition():
-        assert proc.poll() is None, f"the sweep ended before {what}"
-        assert time.monotonic() < deadline, f"no {what} within 300 s"
-        time.sleep(0.05)
-
-
-def interrupted_steps(out: str) -> dict[str, int]:
-    """Each run's step at Ctrl-C, from walk.py's 'interrupted at step N/M' line."""
-    found = re.findall(r"^\[(.+?)\] walk.py: interrupted at step (\d+)/", out, re.M)
-    return {name: int(step) for name, step in found}
-
-
-def test_ctrl_c_on_ray_brings_the_checkpoints_back_and_resume_continues_them(
-    tmp_path, ray_address
-):
-    """Runs far too long to finish, so that Ctrl-C always lands mid-training: each
-    run checkpoints, and a --resume on Ray starts each from its own checkpoint.
-    (Resumed artifacts equal to the uninterrupted run's: the local test above.)"""
-    root = tmp_path / "runs"
-    long = sweep_cli(root, "--set=total_steps=50000", "--ray-address", ray_address)
-    checkpoints = [
-        root / "tiny" / f"blind_velocity={b}" / "seed0" / "checkpoint.pt"
-        for b in ("false", "true")
-    ]
-
-    def stop_when(condition, what: str, command: list[str]) -> str:
-        proc = start_sweep_command(command)
-        try:
-            wait_until(condition, proc, what)
-            proc.send_signal(signal.SIGINT)
-            out, _ = proc.communicate(timeout=300)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-        assert proc.returncode == 130, out
-        assert out.count("checkpoint written") == 2, out
-        assert out.count("stopped  exit 130") == 2, out
-        return out
-
-    first = stop_when(
-        lambda: all(c.exists() for c in checkpoints), "both checkpoints", long
-    )
-    stopped_at = interrupted_steps(first)
-    assert len(stopped_at) == 2 and min(stopped_at.values()) >= 200, first
-    assert first.rstrip().endswith("--resume")
-    written = [c.stat().st_mtime_ns for c in checkpoints]
-
-    resumed = stop_when(
-        lambda: all(c.stat().st_mtime_ns != w for c, w in zip(checkpoints, written)),
-        "new checkpoints from the resumed runs",
-        [*long, "--resume"],
-    )
-    for name, step in stopped_at.items():
-        assert re.search(
-            rf"^\[{re.escape(name)}\] resumed from .* at step {step}$", resumed, re.M
-        ), (name, step, resumed)
-        assert interrupted_steps(resumed)[name] > step
 
 
 def test_files_sent_back_by_a_ray_task_overwrite_only_what_differs(tmp_path):
