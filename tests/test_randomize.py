@@ -17,8 +17,11 @@ REPO = Path(__file__).resolve().parents[1]
 PROGRAM = REPO / "chapters" / "ch2.7_randomize" / "randomize.py"
 TINY = (
     "--total_steps 600 --learning_starts 100 --eval_every 200 --eval_episodes 2 "
-    "--final_eval_episodes 3 --batch_size 32 --hidden_dim 16 --device cpu"
+    "--final_eval_episodes 3 --batch_size 32 --hidden_dim 16 --device cpu --threads 1"
 ).split()
+"""A whole run in seconds. One torch thread, as tests/walk_helpers.py's TINY: 16-wide
+networks gain nothing from a second, and under pytest-xdist two threads per run on two
+shared cores only fight (randomize.py's default is 2, for its 256-wide networks)."""
 FIELDS = (
     "geom_friction",
     "body_mass",
@@ -133,9 +136,15 @@ def test_a_bad_range_is_one_line_before_any_work(tmp_path, argv, says, capsys):
 def test_a_tiny_run_writes_its_own_actor_and_measures_the_nominal_body(
     randomize, tmp_path
 ):
-    out = tmp_path / "run"
-    assert randomize.main([*TINY, "--out", str(out)]) == 0
     import json
+
+    import torch
+
+    out, threads = tmp_path / "run", torch.get_num_threads()
+    try:  # main sets this process's torch threads (TINY's 1); later tests keep theirs
+        assert randomize.main([*TINY, "--out", str(out)]) == 0
+    finally:
+        torch.set_num_threads(threads)
 
     record = json.loads((out / "run.json").read_text())
     assert record["actor"] == "randomize_actor.onnx"
