@@ -112,11 +112,14 @@ def test_the_check_command_without_runs_fails_at_once_and_writes_nothing(tmp_pat
 
 TINY = {
     "chapters/ch2.2_sac/sac.py": "total_steps: 300\n  learning_starts: 100\n  "
-    "eval_every: 150\n  eval_episodes: 2\n  final_eval_episodes: 2\n  device: cpu\n",
+    "eval_every: 150\n  eval_episodes: 2\n  final_eval_episodes: 2\n  hidden_dim: 32\n"
+    "  batch_size: 32\n  device: cpu\n",
     "chapters/ch2.5_walk/walk.py": "total_steps: 300\n  learning_starts: 100\n  "
     "eval_every: 150\n  eval_episodes: 2\n  final_eval_episodes: 2\n  hidden_dim: 32\n"
     "  batch_size: 32\n  device: cpu\n",
 }
+"""Each script's tiny budget: small networks (what is judged is where the run was
+written, not what it learned), as tests/test_walk.py's tiny runs."""
 
 
 @pytest.mark.parametrize("script", sorted(TINY))
