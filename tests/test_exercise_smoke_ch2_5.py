@@ -1,0 +1,12 @@
+"""Chapter 2.5's exercise checks run end to end on a smoke budget: the project's
+promise that CI proves each exercise's pipeline (tests/exercise_smoke.py)."""
+
+from __future__ import annotations
+
+from exercise_smoke import run_exercise_checks
+
+
+def test_exercise_checks_run_end_to_end_on_a_smoke_budget(tmp_path):
+    out = run_exercise_checks("ch2.5_walk", tmp_path)
+    assert "2 passed" in out
+    assert all(text in out for text in ("ex1: smoke budget", "blind_velocity")), out
