@@ -9,4 +9,4 @@ from exercise_smoke import run_exercise_checks
 def test_exercise_checks_run_end_to_end_on_a_smoke_budget(tmp_path):
     out = run_exercise_checks("ch2.2_sac", tmp_path)
     assert "1 passed" in out
-    assert all(text in out for text in ("tuned - fixed:",)), out
+    assert "tuned - fixed:" in out, out
