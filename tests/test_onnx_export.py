@@ -180,6 +180,21 @@ def test_an_export_that_disagrees_with_the_torch_policy_writes_nothing(
     assert list(tmp_path.iterdir()) == []
 
 
+def export_small_sac_actor(actor, path, spec: dict, mask: np.ndarray) -> None:
+    """export_sac_actor as a run at step 20 of 40, seed 3, would call it."""
+    export_sac_actor(
+        actor,
+        path,
+        spec=spec,
+        producer="sac.py",
+        seed=3,
+        total_steps=40,
+        step=20,
+        check_obs=observations(16),
+        obs_mask=mask,
+    )
+
+
 @pytest.mark.parametrize("mask, blind", [(MASK, True), (np.ones(OBS_DIM), False)])
 def test_a_chapters_sac_actor_is_written_with_its_mask_spec_and_identity(
     tmp_path, mask, blind
@@ -192,17 +207,7 @@ def test_a_chapters_sac_actor_is_written_with_its_mask_spec_and_identity(
     actor = load_sac().Actor(OBS_DIM, ACT_DIM, HIDDEN)
     spec = {"obs_dim": OBS_DIM, "act_dim": ACT_DIM, "name": "a test's env"}
     path = tmp_path / ACTOR
-    export_sac_actor(
-        actor,
-        path,
-        spec=spec,
-        producer="sac.py",
-        seed=3,
-        total_steps=40,
-        step=20,
-        check_obs=observations(16),
-        obs_mask=mask,
-    )
+    export_small_sac_actor(actor, path, spec, mask)
     model = onnx.load(str(path))
     meta = {p.key: p.value for p in model.metadata_props}
     assert json.loads(meta[actor_onnx.FINGERPRINT]) == spec
@@ -228,18 +233,7 @@ def test_an_actor_trained_on_the_gpu_is_written_as_it_acts_there(tmp_path):
     torch.manual_seed(0)
     actor = load_sac().Actor(OBS_DIM, ACT_DIM, HIDDEN).cuda()
     path = tmp_path / ACTOR
-    spec = {"obs_dim": OBS_DIM, "act_dim": ACT_DIM}
-    export_sac_actor(
-        actor,
-        path,
-        spec=spec,
-        producer="sac.py",
-        seed=0,
-        total_steps=2,
-        step=2,
-        check_obs=observations(16),
-        obs_mask=MASK,
-    )
+    export_small_sac_actor(actor, path, {"obs_dim": OBS_DIM, "act_dim": ACT_DIM}, MASK)
     obs = observations(5, seed=2)
     session = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
     with torch.no_grad():
