@@ -12,8 +12,6 @@ REPO = Path(__file__).resolve().parents[1]
 SAC = REPO / "chapters" / "ch2.2_sac" / "sac.py"
 WALK = REPO / "chapters" / "ch2.5_walk" / "walk.py"
 RANDOMIZE = REPO / "chapters" / "ch2.7_randomize" / "randomize.py"
-MODULE = "chapters.ch2.2_sac.sac"
-"""sac.py's path as a dotted name (see load_program)."""
 
 
 def module_name(path: Path) -> str:
