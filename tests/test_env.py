@@ -450,3 +450,13 @@ def test_bad_torso_mass_scale_raises(env, scale):
     with pytest.raises(ValueError, match="torso mass scale"):
         env.set_torso_mass_scale(scale)
     assert env.torso_mass == mass0
+
+
+@pytest.mark.parametrize("scale", [True, "2"], ids=["EQ17c-bool", "EQ17d-string"])
+def test_a_torso_mass_scale_that_is_not_a_number_is_a_type_error(env, scale):
+    """Issue 38's EQ17c and EQ17d: True once scaled the torso by 1.0 and '2' failed
+    inside numpy; both are refused by name, before the model changes."""
+    mass0 = env.torso_mass
+    with pytest.raises(TypeError, match="torso mass scale must be a number"):
+        env.set_torso_mass_scale(scale)
+    assert env.torso_mass == mass0
