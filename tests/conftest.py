@@ -85,6 +85,24 @@ def keep_threads():
     torch.set_num_threads(threads)
 
 
+@pytest.fixture
+def keep_process_state():
+    """A chapter program's main() or parse_config() called in the test process, for a
+    flag it must refuse: should the refusal not come, main() would train, setting
+    torch's thread count and its own Ctrl-C and SIGTERM handlers; give the test process
+    its own back either way."""
+    import signal
+
+    import torch
+
+    threads = torch.get_num_threads()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    torch.set_num_threads(threads)
+    for s, handler in handlers.items():
+        signal.signal(s, handler)
+
+
 @pytest.fixture(scope="session")
 def warm_cache(tmp_path_factory) -> Path:
     """The fixture's figure cache after one build: copies start warm, so tests skip

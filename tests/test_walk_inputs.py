@@ -190,14 +190,17 @@ def test_a_run_folder_is_taken_again_by_the_next_run(walk, tmp_path, keep_thread
     ],
 )
 def test_out_of_range_values_are_one_line_and_leave_no_folder(
-    tmp_path, flag, value, message
+    walk, tmp_path, flag, value, message, capsys, keep_process_state
 ):
+    """In this process: walk.py's main handed `walk_command`'s arguments. The same
+    refusal from a real process (exit 2, one line, before any work) is
+    tests/test_walk_cli.py's test_flag_check_comes_before_any_work_in_a_real_process."""
     out = tmp_path / "run"
-    proc = subprocess.run(
-        walk_command(out, flag, value), capture_output=True, text=True, timeout=120
-    )
-    assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines()[-1] == f"walk.py: error: {message}"
+    with pytest.raises(SystemExit) as exit_:
+        walk.main([*TINY, "--out", str(out), flag, value])
+    assert exit_.value.code == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last == f"walk.py: error: {message}"
     assert not out.exists()
 
 

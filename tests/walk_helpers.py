@@ -51,13 +51,19 @@ the set."""
 
 
 def load_walk():
-    """walk.py as a module (it is a script, not a package member)."""
+    """walk.py as a module (it is a script, not a package member), with the test
+    process's Ctrl-C handler given back (walk.py sets its own as it imports), as
+    tests/sac_helpers.py's load_program does."""
+    handler = signal.getsignal(signal.SIGINT)
     spec = importlib.util.spec_from_file_location("walk", WALK)
     walk = importlib.util.module_from_spec(spec)
     sys.modules["walk"] = (
         walk  # dataclasses resolve string annotations through sys.modules
     )
-    spec.loader.exec_module(walk)
+    try:
+        spec.loader.exec_module(walk)
+    finally:
+        signal.signal(signal.SIGINT, handler)
     return walk
 
 
