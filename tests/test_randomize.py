@@ -106,20 +106,40 @@ def test_training_shoves_come_at_the_configured_rate_and_never_at_zero(randomize
         calm.step(np.zeros(8))
 
 
-@pytest.mark.parametrize(
-    "argv, says",
-    [
-        (["--friction_min", "1.3"], "--friction_min (1.3) is above --friction_max"),
-        (["--mass_min", "nan"], "--mass_min must be a finite number greater than 0"),
-        (["--friction_max", "-0.5"], "--friction_max must be a finite number"),
-        (["--strength_min", "0"], "--strength_min must be a finite number"),
-        (["--latency_max", "5"], "--latency_max must be 0 to 4 control steps"),
-        (["--shove_every", "-1"], "--shove_every must be a finite number of at least"),
-    ],
-)
-def test_a_bad_range_is_one_line_before_any_work(tmp_path, argv, says, capsys):
+BAD_RANGES = [
+    (["--friction_min", "1.3"], "--friction_min (1.3) is above --friction_max"),
+    (["--mass_min", "nan"], "--mass_min must be a finite number greater than 0"),
+    (["--friction_max", "-0.5"], "--friction_max must be a finite number"),
+    (["--strength_min", "0"], "--strength_min must be a finite number"),
+    (["--latency_max", "5"], "--latency_max must be 0 to 4 control steps"),
+    (["--shove_every", "-1"], "--shove_every must be a finite number of at least"),
+]
+"""Flags randomize.py must refuse, each with what its one line says."""
+
+
+@pytest.mark.parametrize("argv, says", BAD_RANGES)
+def test_a_bad_range_is_one_line_before_any_work(
+    randomize, tmp_path, argv, says, capsys, keep_process_state
+):
+    """In this process, through the flag parsing that main() does before anything
+    else: main itself, on the default budget, would train for hours should a refusal
+    not come. The real command line is the next test's."""
+    out = tmp_path / "run"
+    with pytest.raises(SystemExit) as exit_:
+        randomize.parse_config([*argv, "--out", str(out)])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("randomize.py: error: ") and says in last, err
+    assert not out.exists()
+
+
+def test_a_bad_range_is_refused_by_the_real_command_before_any_work(tmp_path):
+    """One of those refusals from `python randomize.py`: exit 2, its one line last,
+    no folder."""
     import subprocess
 
+    argv, says = BAD_RANGES[0]
     out = tmp_path / "run"
     done = subprocess.run(
         [sys.executable, str(PROGRAM), *argv, "--out", str(out)],
