@@ -8,6 +8,7 @@ so the bar is on the mean over 20 seeds (near zero) and on the table's own seed 
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import re
@@ -182,11 +183,24 @@ def test_baselines_json_command_matches_in_process_evaluation(repo_root):
 
 @pytest.mark.parametrize("robot", ["quadruped", "pendulum"])
 @pytest.mark.parametrize("seed", ["-1", str(2**32)])
-def test_baselines_command_refuses_a_seed_out_of_range_in_one_line(
-    repo_root, robot, seed
-):
+def test_baselines_command_refuses_a_seed_out_of_range_in_one_line(robot, seed, capsys):
     """BL01, BL02: a seed reset() cannot take is one line naming --seed, exit 2, not
-    the env's traceback."""
+    the env's traceback. In this process, through the command's main; the next test
+    runs the real command."""
+    main = importlib.import_module(f"common.envs.{robot}.baselines").main
+    with pytest.raises(SystemExit) as exit_:
+        main(["--seed", seed])
+    assert exit_.value.code == 2
+    out, err = capsys.readouterr()
+    last = err.strip().splitlines()[-1]
+    assert f"--seed must be in [0, 2**32) (got {seed})" in last
+    assert "Traceback" not in err and not out
+
+
+@pytest.mark.parametrize("robot", ["quadruped", "pendulum"])
+def test_the_real_baselines_command_refuses_a_seed_out_of_range(repo_root, robot):
+    """One of those refusals from `python -m common.envs.<robot>.baselines`."""
+    seed = "-1"
     done = subprocess.run(
         [sys.executable, "-m", f"common.envs.{robot}.baselines", "--seed", seed],
         cwd=repo_root,
