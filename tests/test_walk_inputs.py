@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from walk_helpers import TINY, run_walk, start_as_from_a_terminal, walk_command
+from walk_helpers import TINY, start_as_from_a_terminal, walk_command
 
 from common import checkpoint as checkpoints
 from common.run_folder import MARKER
@@ -120,12 +120,14 @@ def test_a_damaged_checkpoint_is_one_line_naming_what_is_wrong(
     assert reason in message and str(out / "checkpoint.pt") in message
 
 
-def test_resume_after_the_stage_was_deleted_is_refused(walk, stopped_run, tmp_path):
+def test_resume_after_the_stage_was_deleted_is_refused(
+    walk, stopped_run, tmp_path, keep_process_state
+):
+    """In this process: a SystemExit whose code is this one line is exit status 1 with
+    the line on stderr and no traceback."""
     out = copy_of(stopped_run, tmp_path)
     shutil.rmtree(out / ".unfinished")
-    proc = run_walk(out, "--resume", check=False)
-    assert proc.returncode == 1 and "Traceback" not in proc.stderr
-    message = proc.stderr.strip().splitlines()[-1]
+    message = refusal(walk, *TINY, "--out", str(out), "--resume")
     assert message == (
         f"walk.py: error: {out}/.unfinished/snapshots/step_000200/walk_actor.onnx, "
         "which the checkpoint's run has written, is missing or changed; start over "
