@@ -9,11 +9,10 @@ from __future__ import annotations
 import json
 import re
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from shared_runs import copy_run, shared_run
 from test_build_support import parse_html, phone_filmstrip_problems
 from test_sac_chapter import SAC, TINY
 
@@ -80,20 +79,10 @@ average; the energy pump manages
 """
 
 
-def _sac(out: Path, *extra: str) -> None:
-    subprocess.run(
-        [sys.executable, str(SAC), *TINY, *extra, "--out", str(out)],
-        check=True,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=REPO,
-    )
-
-
-def make_course(root: Path) -> Path:
+def make_course(root: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The pendulum course at `root`: its chapter, and its artifacts from three tiny
-    sac.py runs (about 30 s on two cores)."""
+    sac.py runs, trained once per session (about 40 s) and copied in: tests change
+    their course."""
     chapter = root / "chapters" / CHAPTER
     chapter.mkdir(parents=True)
     (root / "common").symlink_to(REPO / "common")
@@ -102,9 +91,10 @@ def make_course(root: Path) -> Path:
     (chapter / "meta.yaml").write_text(META_YAML)
     (chapter / "chapter.md").write_text(CHAPTER_MD)
     out = root / "policies" / CHAPTER
-    _sac(out)
+    copy_run(shared_run(tmp_path_factory, SAC, TINY), out)
     for seed in SEEDS:
-        _sac(out / "seeds" / f"seed{seed}", "--seed", str(seed))
+        run = shared_run(tmp_path_factory, SAC, [*TINY, "--seed", str(seed)])
+        copy_run(run, out / "seeds" / f"seed{seed}")
     return root
 
 
@@ -133,7 +123,7 @@ def make_committed_course(root: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def course(tmp_path_factory) -> Path:
-    return make_course(tmp_path_factory.mktemp("pendulum") / "course")
+    return make_course(tmp_path_factory.mktemp("pendulum") / "course", tmp_path_factory)
 
 
 @pytest.fixture(scope="module")

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
 import pytest
+from shared_runs import shared_run
 
 from build_site.regions import parse_regions
 from common.diagnostics import Diagnostics
@@ -45,15 +44,9 @@ def test_the_learner_regions_are_chapter_25s_byte_for_byte(name):
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("sac") / "run"
-    subprocess.run(
-        [sys.executable, str(SAC), *TINY, "--out", str(out)],
-        check=True,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    return out
+    """The pendulum course's reference run (tests/test_build_pendulum_chapter.py), the
+    same command: trained once per session, read here."""
+    return shared_run(tmp_path_factory, SAC, TINY)
 
 
 def test_a_tiny_run_leaves_a_record_judged_by_the_pendulums_outcome(tiny_run):

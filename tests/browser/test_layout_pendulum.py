@@ -38,7 +38,9 @@ screenshots = layout_screenshots  # the layout test's fixture: one folder per ru
 
 @pytest.fixture(scope="module")
 def pendulum_site(tmp_path_factory) -> Path:
-    root = make_course(tmp_path_factory.mktemp("pendulum-layout") / "course")
+    root = make_course(
+        tmp_path_factory.mktemp("pendulum-layout") / "course", tmp_path_factory
+    )
     diags = write.build(root, root / "site", strict=True)
     assert not diags.failed(strict=True), diags.report()
     return root / "site"

@@ -52,7 +52,11 @@ def built(root) -> dict:
 @pytest.fixture(scope="module")
 def pendulum(tmp_path_factory) -> dict:
     """The course of tiny sac.py runs, built."""
-    return built(make_course(tmp_path_factory.mktemp("pendulum-live") / "course"))
+    return built(
+        make_course(
+            tmp_path_factory.mktemp("pendulum-live") / "course", tmp_path_factory
+        )
+    )
 
 
 @pytest.fixture(scope="module")
