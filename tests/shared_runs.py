@@ -37,8 +37,11 @@ def shared_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The folder every process of this session sees: the xdist workers' common base
     temp, or the session's own base temp without xdist."""
     base = tmp_path_factory.getbasetemp()
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "master")
-    return (base if worker == "master" else base.parent) / "shared-runs"
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    # A pytest that a worker's test starts inherits the variable; only a worker's own
+    # base temp (<session's>/popen-gw0) has the session's folder above it.
+    under_xdist = worker is not None and base.name == f"popen-{worker}"
+    return (base.parent if under_xdist else base) / "shared-runs"
 
 
 def shared_run(
