@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 import torch
-from walk_helpers import TINY, run_walk, start_as_from_a_terminal, walk_command
+from walk_helpers import TINY, start_as_from_a_terminal, walk_command
 
 from common import checkpoint as checkpoints
 from common.run_folder import MARKER
@@ -120,12 +120,14 @@ def test_a_damaged_checkpoint_is_one_line_naming_what_is_wrong(
     assert reason in message and str(out / "checkpoint.pt") in message
 
 
-def test_resume_after_the_stage_was_deleted_is_refused(walk, stopped_run, tmp_path):
+def test_resume_after_the_stage_was_deleted_is_refused(
+    walk, stopped_run, tmp_path, keep_process_state
+):
+    """In this process: a SystemExit whose code is this one line is exit status 1 with
+    the line on stderr and no traceback."""
     out = copy_of(stopped_run, tmp_path)
     shutil.rmtree(out / ".unfinished")
-    proc = run_walk(out, "--resume", check=False)
-    assert proc.returncode == 1 and "Traceback" not in proc.stderr
-    message = proc.stderr.strip().splitlines()[-1]
+    message = refusal(walk, *TINY, "--out", str(out), "--resume")
     assert message == (
         f"walk.py: error: {out}/.unfinished/snapshots/step_000200/walk_actor.onnx, "
         "which the checkpoint's run has written, is missing or changed; start over "
@@ -190,14 +192,17 @@ def test_a_run_folder_is_taken_again_by_the_next_run(walk, tmp_path, keep_thread
     ],
 )
 def test_out_of_range_values_are_one_line_and_leave_no_folder(
-    tmp_path, flag, value, message
+    walk, tmp_path, flag, value, message, capsys, keep_process_state
 ):
+    """In this process: walk.py's main handed `walk_command`'s arguments. The same
+    refusal from a real process (exit 2, one line, before any work) is
+    tests/test_walk_cli.py's test_flag_check_comes_before_any_work_in_a_real_process."""
     out = tmp_path / "run"
-    proc = subprocess.run(
-        walk_command(out, flag, value), capture_output=True, text=True, timeout=120
-    )
-    assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines()[-1] == f"walk.py: error: {message}"
+    with pytest.raises(SystemExit) as exit_:
+        walk.main([*TINY, "--out", str(out), flag, value])
+    assert exit_.value.code == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last == f"walk.py: error: {message}"
     assert not out.exists()
 
 
