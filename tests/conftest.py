@@ -14,16 +14,29 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 SCREENSHOTS = pytest.StashKey[list[str]]()
-"""Where test_layout.py's modules left this run's screenshots, for the summary to name.
-Kept here, in the root conftest: under pytest-xdist the controller collects nothing, so
-it loads no conftest below tests/ and would never run these hooks from one."""
+"""Where test_layout.py's modules left this run's screenshots, for the summary to name
+("" for a module that took none: the run had no --screenshots). Kept here, in the root
+conftest: under pytest-xdist the controller collects nothing, so it loads no conftest
+below tests/ and would never run these hooks from one."""
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--screenshots",
+        action="store_true",
+        help="keep a screenshot of every page the layout tests check, at each width "
+        "and scheme, in a folder the run names at its end (off by default, as in "
+        "Playwright's own pytest plugin: a full-page screenshot costs more than all "
+        "the layout checks on that page together)",
+    )
 
 
 @pytest.fixture(scope="session")
 def note_screenshots(pytestconfig):
-    """Note a module's screenshot folder for the run's summary."""
+    """Note a module's screenshot folder (None: it took none) for the run's
+    summary."""
     return lambda folder: pytestconfig.stash.setdefault(SCREENSHOTS, []).append(
-        str(folder)
+        "" if folder is None else str(folder)
     )
 
 
@@ -41,9 +54,15 @@ def pytest_testnodedown(node, error):
 
 
 def pytest_terminal_summary(terminalreporter, config):
-    for folder in config.stash.get(SCREENSHOTS, []):
+    folders = config.stash.get(SCREENSHOTS, [])
+    for folder in filter(None, folders):
         terminalreporter.write_line(
             f"layout screenshots, one per page, width and scheme: {folder}"
+        )
+    if "" in folders:
+        terminalreporter.write_line(
+            "layout screenshots: none taken (run with --screenshots for one per "
+            "page, width and scheme)"
         )
 
 

@@ -9,8 +9,10 @@ close-up's gauge in its window and moving, the player with its controls on one s
 (a laptop's window and a phone's), a curve point that loads its snapshot at every
 width, and no console error (the new_page fixture).
 
-Each width and scheme leaves a full-page screenshot of every page in one folder of this
-run (its path is printed at the end of the run), for a person to look at.
+With --screenshots (tests/conftest.py), each width and scheme leaves a full-page
+screenshot of every page in one folder of this run (its path is printed at the end of
+the run), for a person to look at; without it none is taken, since one costs more than
+every check on its page together.
 """
 
 from __future__ import annotations
@@ -57,10 +59,21 @@ def real_site(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def screenshots(tmp_path_factory, note_screenshots) -> Path:
+def screenshots(pytestconfig, tmp_path_factory, note_screenshots) -> Path | None:
+    """The module's screenshot folder with --screenshots, else None (none taken)."""
+    if not pytestconfig.getoption("screenshots"):
+        note_screenshots(None)
+        return None
     folder = tmp_path_factory.mktemp("layout-screenshots")
     note_screenshots(folder)
     return folder
+
+
+def screenshot(page, folder: Path | None, name: str, **options) -> None:
+    """`page`'s screenshot as `folder`/`name` (page.screenshot's `options`), where the
+    run keeps screenshots (`folder` is not None: --screenshots)."""
+    if folder is not None:
+        page.screenshot(path=str(folder / name), **options)
 
 
 def _open(new_page, url: str, width: int, scheme: str, height: int = 900):
@@ -85,9 +98,7 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
             stage = page.evaluate(layout.STAGE_DRAWINGS)
             if stage != ["hero-svg"]:
                 found.append(f"{where}: the player's stage shows {stage}")
-        page.screenshot(
-            path=str(screenshots / f"{name}-{width}-{scheme}.png"), full_page=True
-        )
+        screenshot(page, screenshots, f"{name}-{width}-{scheme}.png", full_page=True)
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
         fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
         found += [f"{where}: {p}" for p in fit]
@@ -104,19 +115,21 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 
 
-def without_js(new_page, url: str, width: int, scheme: str, shot: Path) -> list[str]:
+def without_js(
+    new_page, url: str, width: int, scheme: str, shots: Path | None, shot: str
+) -> list[str]:
     """What is wrong with the page at `url` read without JS, where it shows the posters
     themselves (no player): each, the player's filmstrip, gait strip and snapshots
     too, must be the drawing its column holds (a CSS container query picks), so that
     no figure scrolls sideways, nor the page, with readable text. Leaves its
-    screenshot at `shot`."""
+    screenshot as `shot` in `shots` (a folder; None, no screenshot)."""
     page, _ = new_page(
         viewport={"width": width, "height": 900},
         color_scheme=scheme,
         java_script_enabled=False,
     )
     page.goto(url, wait_until="load")
-    page.screenshot(path=str(shot), full_page=True)
+    screenshot(page, shots, shot, full_page=True)
     text = page.evaluate(
         layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
     )
@@ -133,11 +146,10 @@ def test_the_posters_fit_and_read_with_js_off(
     found = []
     for chapter, rel in CHAPTERS.items():
         url = (real_site / rel).as_uri()
-        shot = screenshots / f"{chapter}-{width}-{scheme}-no-js.png"
+        shot = f"{chapter}-{width}-{scheme}-no-js.png"
         where = f"{chapter} at {width} px without JS, {scheme}"
-        found += [
-            f"{where}: {p}" for p in without_js(new_page, url, width, scheme, shot)
-        ]
+        problems = without_js(new_page, url, width, scheme, screenshots, shot)
+        found += [f"{where}: {p}" for p in problems]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 
 
@@ -170,7 +182,7 @@ def test_the_player_and_its_controls_fit_one_screen(
     )
     page.wait_for_selector(".z2r-player.z2r-js")
     span = page.evaluate(layout.PLAYER_SPAN)
-    page.screenshot(path=str(screenshots / f"player-{chapter}-{width}x{height}.png"))
+    screenshot(page, screenshots, f"player-{chapter}-{width}x{height}.png")
     assert min(span["drawing"]) > 100, span  # a drawing, not a sliver
     assert span["top"] >= -0.5 and span["bottom"] <= span["viewport"] + 0.5, span
 

@@ -28,7 +28,7 @@ from test_build_pendulum_chapter import (
 from build_site import write
 
 from . import layout
-from .test_layout import WIDE, WIDTHS, _open, without_js
+from .test_layout import WIDE, WIDTHS, _open, screenshot, without_js
 from .test_layout import screenshots as layout_screenshots
 from .test_player import go_live
 
@@ -55,10 +55,8 @@ def test_the_pendulum_pages_read_at_every_width(
         "chapter": f"{CHAPTER}/index.html",
     }.items():
         page = _open(new_page, (pendulum_site / rel).as_uri(), width, scheme)
-        page.screenshot(
-            path=str(screenshots / f"pendulum-{name}-{width}-{scheme}.png"),
-            full_page=True,
-        )
+        shot = f"pendulum-{name}-{width}-{scheme}.png"
+        screenshot(page, screenshots, shot, full_page=True)
         where = f"pendulum {name} at {width} px, {scheme}"
         found += [f"{where}: {p}" for p in page.evaluate(layout.OVERFLOW)]
         fit = page.evaluate(layout.FIGURES_FIT, layout.FIGURES)
@@ -81,8 +79,8 @@ def test_the_pendulum_posters_fit_and_read_with_js_off(
     new_page, pendulum_site, screenshots, width, scheme
 ):
     url = (pendulum_site / CHAPTER / "index.html").as_uri()
-    shot = screenshots / f"pendulum-chapter-{width}-{scheme}-no-js.png"
-    found = without_js(new_page, url, width, scheme, shot)
+    shot = f"pendulum-chapter-{width}-{scheme}-no-js.png"
+    found = without_js(new_page, url, width, scheme, screenshots, shot)
     where = f"{width} px without JS, {scheme}"
     assert not found, f"{len(found)} problems at {where}:\n" + "\n".join(found)
 
