@@ -3,7 +3,8 @@ headless Chromium.
 
 Made once per session and shared: the vendor cache (fetched on first use into
 .cache/vendor/), the test site in a temp dir, and one Chromium. Each test gets a fresh
-page that fails the test on any console error or uncaught exception.
+page (new_page), or one kept for its module's tests (shared_page), that fails the test
+on any console error or uncaught exception.
 """
 
 from __future__ import annotations
@@ -288,4 +289,89 @@ def new_page(browser):
         if coverage:
             coverage.append_to(JS_COVERAGE)
         ctx.close()
+    assert not errors, f"console errors: {json.dumps(errors, indent=1)}"
+
+
+FAILED = pytest.StashKey[bool]()
+"""Set on a test whose call failed: shared_page then drops the pages it used."""
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item, call):
+    report = yield
+    if report.when == "call" and report.failed:
+        item.stash[FAILED] = True
+    return report
+
+
+class SharedPages:
+    """A module's pages kept between its tests, one per key: loading a chapter page
+    and starting Live cost more than most checks on it, and a parametrized test's
+    cases differ only in what they set on it (a slider, a viewport)."""
+
+    KEEP = 8
+    """The most pages kept at once: the least recently used is closed past that (a
+    test asking for it again gets a new one), so that no module holds a Chromium page
+    per case."""
+
+    def __init__(self, browser):
+        self.browser = browser
+        self.kept: dict = {}  # key -> (context, page, console, coverage), oldest first
+
+    def get(self, key, setup, options: dict):
+        if key in self.kept:
+            self.kept[key] = self.kept.pop(key)  # the most recently used, now
+        else:
+            while len(self.kept) >= self.KEEP:
+                self.drop(next(iter(self.kept)))
+            ctx = self.browser.new_context(**options)
+            page = ctx.new_page()
+            watch = ConsoleWatch(page)
+            coverage = JsCoverage(ctx, page) if JS_COVERAGE else None
+            self.kept[key] = (ctx, page, watch, coverage)
+            try:
+                setup(page)
+            except BaseException:
+                self.drop(key)
+                raise
+        return self.kept[key][1], self.kept[key][2]
+
+    def drop(self, key) -> None:
+        if key not in self.kept:  # closed already: a test used it twice
+            return
+        ctx, _, _, coverage = self.kept.pop(key)
+        if coverage:
+            coverage.append_to(JS_COVERAGE)
+        ctx.close()
+
+
+@pytest.fixture(scope="module")
+def _shared_pages(browser):
+    pages = SharedPages(browser)
+    yield pages
+    for key in list(pages.kept):
+        pages.drop(key)
+
+
+@pytest.fixture
+def shared_page(request, _shared_pages):
+    """`shared_page(key, setup, **context options) -> (page, console)`: the module's
+    page for `key`, made (a new context with `options`, then `setup(page)`: load it,
+    say) by the first test that asks for that key and kept for the module's later
+    ones, which must each set what they test on it themselves (so `key` must name
+    everything `setup` and `options` fix). As new_page: any unexpected console error
+    the page has had since it was made fails the test. A failed test drops the pages
+    it used, for the next to make afresh."""
+    used = []
+
+    def get(key, setup, **options):
+        page, watch = _shared_pages.get(key, setup, options)
+        used.append((key, watch))
+        return page, watch
+
+    yield get
+    errors = list(dict.fromkeys(e for _, w in used for e in w.unexpected()))
+    if errors or request.node.stash.get(FAILED, False):
+        for key in dict.fromkeys(k for k, _ in used):
+            _shared_pages.drop(key)
     assert not errors, f"console errors: {json.dumps(errors, indent=1)}"

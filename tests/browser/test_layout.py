@@ -116,19 +116,27 @@ def test_pages_read_at_every_width(new_page, real_site, screenshots, width, sche
 
 
 def without_js(
-    new_page, url: str, width: int, scheme: str, shots: Path | None, shot: str
+    shared_page, url: str, width: int, scheme: str, shots: Path | None, shot: str
 ) -> list[str]:
     """What is wrong with the page at `url` read without JS, where it shows the posters
     themselves (no player): each, the player's filmstrip, gait strip and snapshots
     too, must be the drawing its column holds (a CSS container query picks), so that
     no figure scrolls sideways, nor the page, with readable text. Leaves its
-    screenshot as `shot` in `shots` (a folder; None, no screenshot)."""
-    page, _ = new_page(
-        viewport={"width": width, "height": 900},
+    screenshot as `shot` in `shots` (a folder; None, no screenshot).
+
+    One page per url and scheme serves every width, resized to it: with no JS nothing
+    on the page depends on the width it loaded at, and Chromium answers the container
+    queries again for the new size (a poster whose wide drawing stayed shown in a
+    phone's column fails here at 390 px, on a page loaded at 1280)."""
+    viewport = {"width": width, "height": 900}
+    page, _ = shared_page(
+        ("without JS", url, scheme),
+        lambda p: p.goto(url, wait_until="load"),
+        viewport=viewport,
         color_scheme=scheme,
         java_script_enabled=False,
     )
-    page.goto(url, wait_until="load")
+    page.set_viewport_size(viewport)
     screenshot(page, shots, shot, full_page=True)
     text = page.evaluate(
         layout.SVG_TEXT, [layout.READABLE_PX, layout.AA_NORMAL, layout.AA_LARGE]
@@ -141,14 +149,14 @@ def without_js(
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("width", WIDTHS)
 def test_the_posters_fit_and_read_with_js_off(
-    new_page, real_site, screenshots, width, scheme
+    shared_page, real_site, screenshots, width, scheme
 ):
     found = []
     for chapter, rel in CHAPTERS.items():
         url = (real_site / rel).as_uri()
         shot = f"{chapter}-{width}-{scheme}-no-js.png"
         where = f"{chapter} at {width} px without JS, {scheme}"
-        problems = without_js(new_page, url, width, scheme, screenshots, shot)
+        problems = without_js(shared_page, url, width, scheme, screenshots, shot)
         found += [f"{where}: {p}" for p in problems]
     assert not found, f"{len(found)} problems:\n" + "\n".join(found)
 

@@ -76,11 +76,11 @@ def test_the_pendulum_pages_read_at_every_width(
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("width", WIDTHS)
 def test_the_pendulum_posters_fit_and_read_with_js_off(
-    new_page, pendulum_site, screenshots, width, scheme
+    shared_page, pendulum_site, screenshots, width, scheme
 ):
     url = (pendulum_site / CHAPTER / "index.html").as_uri()
     shot = f"pendulum-chapter-{width}-{scheme}-no-js.png"
-    found = without_js(new_page, url, width, scheme, screenshots, shot)
+    found = without_js(shared_page, url, width, scheme, screenshots, shot)
     where = f"{width} px without JS, {scheme}"
     assert not found, f"{len(found)} problems at {where}:\n" + "\n".join(found)
 
