@@ -86,12 +86,27 @@ def _open(new_page, url: str, width: int, scheme: str, height: int = 900):
     return page
 
 
+def _open_in(shared_page, url: str, width: int, scheme: str):
+    """The page at `url` as _open opens it, in `scheme`: one page per url and width
+    serves both schemes, switched on it (page.emulate_media). The pages' colours are
+    CSS alone (prefers-color-scheme), which Chromium applies again on the switch, and
+    the player's JS reads none of them; its layout is the width's, as loaded there."""
+    page, _ = shared_page(
+        ("with JS", url, width),
+        lambda p: p.goto(url, wait_until="load"),
+        viewport={"width": width, "height": 900},
+        reduced_motion="reduce",  # no autoplay: every run sees the same frame
+    )
+    page.emulate_media(color_scheme=scheme)
+    return page
+
+
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("width", WIDTHS)
-def test_pages_read_at_every_width(new_page, real_site, screenshots, width, scheme):
+def test_pages_read_at_every_width(shared_page, real_site, screenshots, width, scheme):
     found = []
     for name, rel in PAGES.items():
-        page = _open(new_page, (real_site / rel).as_uri(), width, scheme)
+        page = _open_in(shared_page, (real_site / rel).as_uri(), width, scheme)
         where = f"{name} at {width} px, {scheme}"
         if name in CHAPTERS:
             page.wait_for_selector(".z2r-player.z2r-js")
