@@ -19,6 +19,10 @@ moved the way a reader moves it (its input event), and then:
   nominal body is a case too, for the same numbers with no change at all.
 A slider that forgot biasprm, or a reset that left the history at mj_resetData's
 zeros, moves the body by far more than that within the first steps.
+
+The parametrized cases share one page in Live (starting Live costs more than most cases
+do), each starting from the nominal body it first checks is a fresh page's, to the bit
+(live_nominal).
 """
 
 from __future__ import annotations
@@ -98,6 +102,20 @@ def live(new_page, server):
     return page
 
 
+def live_nominal(shared_page, server):
+    """The module's page in Live, paused (made as `live` makes one, once), back on the
+    nominal body: every slider moved to its nominal value and the sim reset to the
+    hero's start. Its model must then be a fresh page's, to the bit, so a case sees
+    nothing of the one before."""
+    url = f"{server}/{CHAPTER}/index.html"
+    page, _ = shared_page(("live", url), lambda p: (open_player(p, url), go_live(p)))
+    for name, value in SPEC_NOMINAL.items():
+        assert move(page, name, value) == value
+    page.evaluate(RESET)
+    assert page.evaluate(READ_MODEL) == python_model(QuadrupedEnv())
+    return page
+
+
 def test_each_slider_gives_the_model_python_gives(new_page, server, artifacts):
     """The page's model fields equal Python's after each setter, to the bit, as each
     slider moves (the others held), after Reset, and after leaving Live and pressing it
@@ -140,14 +158,14 @@ HISTORY = "() => Array.from(Z2RPlayer.players[0].sim.data.history)"
 
 @pytest.mark.parametrize("latency", [0, 2, 4])
 def test_reset_fills_each_servos_history_with_the_crouch(
-    new_page, server, artifacts, latency
+    shared_page, server, artifacts, latency
 ):
     """After Reset (the recorded seed and another), mjData's history of past targets
     is Python's after env.reset, to the bit: every servo's samples at its default-pose
     target, and the buffer's times; also after steps under another latency, whose
     history Reset must overwrite."""
     rollout = artifacts[CHAPTER]["rollout"]
-    page = live(new_page, server)
+    page = live_nominal(shared_page, server)
     move(page, "latency", 1)
     page.evaluate("async () => { await Z2RPlayer.players[0].sim.run(7); }")
     move(page, "latency", latency)
@@ -235,11 +253,11 @@ def parting(got: list, want: list) -> str:
     ],
 )
 def test_live_on_a_changed_body_steps_pythons_body(
-    new_page, server, artifacts, record_property, changes, mid
+    shared_page, server, artifacts, record_property, changes, mid
 ):
     a = artifacts[CHAPTER]
     rollout, policy = a["rollout"], fixtures.onnx_policy(a["dir"] / "walk_actor.onnx")
-    page = live(new_page, server)
+    page = live_nominal(shared_page, server)
 
     def loop(run, first, rest):
         """The page's qpos per step: reset, `first` (steps before CHANGE_AT), the
@@ -291,12 +309,12 @@ REFUSE = """([method, value]) => { const s = Z2RPlayer.players[0].sim;
     ],
 )
 def test_a_value_outside_a_sliders_range_never_reaches_the_model(
-    new_page, server, method, value, says
+    shared_page, server, method, value, says
 ):
     """A script calling the sim's setter with a value the slider does not offer gets a
     RangeError and the model keeps its fields; a value typed into the slider is kept
     inside its range by the browser, so it reaches the model clamped."""
-    page = live(new_page, server)
+    page = live_nominal(shared_page, server)
     before = page.evaluate(READ_MODEL)
     said = page.evaluate(REFUSE, [method, value])
     assert said is not None and said.startswith("RangeError: ") and says in said, said
