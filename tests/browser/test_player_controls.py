@@ -142,18 +142,43 @@ def test_the_slider_gives_the_body_python_gives(new_page, server):
         assert page.inner_text('[data-readout="mass"]') == f"{mass:.2f}x"
 
 
+NOMINAL = """async () => { const p = Z2RPlayer.players[0], s = p.sim;
+    p.pause(); await p.whenIdle(); s.reset(s.policy.initial.seed);
+    return {mass: Array.from(s.model.body_mass),
+        inertia: Array.from(s.model.body_inertia), force: s.shoveRule.force}; }"""
+
+
+def live_nominal(shared_page, server, spec: dict):
+    """The module's page in Live (made once, as the other tests make theirs), back on
+    the nominal body and shove: the slider at 1x, the shove rule at `spec`'s force,
+    then paused and reset to the hero's start (which ends any shove). Its masses,
+    inertias and shove force must then be a fresh page's, to the bit, so a case sees
+    nothing of the one before."""
+    url = f"{server}/{CHAPTER}/index.html"
+    page, _ = shared_page(("live", url), lambda p: (open_player(p, url), go_live(p)))
+    move_slider(page, 1.0)
+    set_strength(page, 1.0)
+    got, env = page.evaluate(NOMINAL), QuadrupedEnv()
+    assert got == {
+        "mass": env.model.body_mass.tolist(),
+        "inertia": env.model.body_inertia.ravel().tolist(),
+        "force": spec["shove"]["force_n"],
+    }
+    return page
+
+
 @pytest.mark.parametrize("mass,shove", CASES)
 def test_live_under_the_slider_and_the_shove_steps_pythons_body(
-    new_page, server, artifacts, mass, shove
+    shared_page, server, artifacts, mass, shove
 ):
+    """The cases share one page in Live (starting Live costs more than a case does),
+    each from the nominal body and shove (live_nominal)."""
     a = artifacts[CHAPTER]
     rollout = a["rollout"]
     want = python_run(
         rollout, fixtures.onnx_policy(a["dir"] / "walk_actor.onnx"), mass, shove
     )
-    page, _ = new_page()
-    open_player(page, f"{server}/{CHAPTER}/index.html")
-    go_live(page)
+    page = live_nominal(shared_page, server, a["spec"])
     move_slider(page, mass)
     if shove:
         set_strength(page, shove[1])
