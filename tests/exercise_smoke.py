@@ -1,7 +1,8 @@
 """A chapter's exercise checks run whole in smoke mode (ZERO2ROBOT_EXERCISE_SMOKE=1:
-each trains its sweep on a tiny budget and judges it), as CI runs them. Each chapter's
-run is a file of its own (tests/test_exercise_smoke_ch2_*.py): each trains a sweep of
-several runs, and pytest-xdist's --dist loadfile can only spread files over workers."""
+each trains its sweep's first seed of each arm on a tiny budget and judges it), as CI
+runs them. Each chapter's run is a file of its own (tests/test_exercise_smoke_ch2_*.py):
+each trains a sweep of several runs, and pytest-xdist's --dist loadfile can only spread
+files over workers."""
 
 from __future__ import annotations
 

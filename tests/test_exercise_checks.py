@@ -152,3 +152,21 @@ def test_check_judges_what_the_readers_run_command_wrote(tmp_path, script):
         assert judged["out_dir"] == out / "seed0"
     finally:
         shutil.rmtree(out, ignore_errors=True)
+
+
+def test_smoke_mode_trains_each_arms_first_seed_on_the_smoke_budget():
+    """CI's smoke mode (tools/exercise_runs.py's SMOKE_FLAGS) proves the pipeline, not
+    the science: of every exercise's sweep it trains the runs of the first seed, every
+    arm of the grid among them, each with the sweep file's flags and then the smoke
+    budget's."""
+    for name in ("ch2.2_ex1", "ex1", "ex2", "ch2.7_ex1"):  # every exercise's sweep
+        path = REPO / "sweeps" / f"{name}.yaml"
+        spec = sweep.load_spec(path)
+        full = exercise_runs.sweep_runs(path, Path("/r"))
+        smoke = exercise_runs.sweep_runs(path, Path("/r"), smoke=True)
+        first = [r for r in full if r.flags[:2] == ("--seed", str(spec.seeds[0]))]
+        assert len(spec.seeds) > 1 and 0 < len(first) < len(full)
+        assert len(first) == len(full) // len(spec.seeds)  # one run per arm
+        assert [r.out for r in smoke] == [r.out for r in first]
+        for s, f in zip(smoke, first, strict=True):
+            assert s.flags == (*f.flags, *exercise_runs.SMOKE_FLAGS)

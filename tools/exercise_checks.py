@@ -2,9 +2,10 @@
 
 A chapter's `exercises/measure.py` knows what its exercises measure; this module knows
 how they are run. The check (`runs_to_judge`) finds the runs the reader's Run made, or
-in smoke mode trains the sweep on a tiny budget, and says which it read. The author's
-step (`record_main`) trains each sweep and writes its results file. Imported only by
-those scripts, which run under pytest or by hand, never by the trainers or the builder.
+in smoke mode trains the sweep's first seed of each arm on a tiny budget, and says which
+it read. The author's step (`record_main`) trains each sweep and writes its results
+file. Imported only by those scripts, which run under pytest or by hand, never by the
+trainers or the builder.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from collections.abc import Callable
 from tools.exercise_runs import NoRuns, shown
 
 SMOKE = os.environ.get("ZERO2ROBOT_EXERCISE_SMOKE") == "1"
-"""ZERO2ROBOT_EXERCISE_SMOKE=1: train a tiny sweep now and judge that (CI proves the
-pipeline end to end; no science is asserted)."""
+"""ZERO2ROBOT_EXERCISE_SMOKE=1: train a tiny sweep now (the first seed of each arm, on
+tools/exercise_runs.py's SMOKE_FLAGS) and judge that (CI proves the pipeline end to end;
+no science is asserted)."""
 
 
 def runs_to_judge(

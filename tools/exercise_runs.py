@@ -54,7 +54,11 @@ SMOKE_FLAGS = (
     "--final_eval_episodes",
     "3",
 )
-"""A budget that proves the pipeline end to end and nothing more (CI's smoke mode)."""
+"""A budget that proves the pipeline end to end and nothing more (CI's smoke mode).
+Smoke mode also trains only the sweep's first seed, in every arm of its grid
+(`sweep_runs`): what is proven is the pipeline, not the science, and every line of a
+chapter's measure, describe and check runs on one seed per arm as on three (the gaps'
+bootstrap resamples the pooled held-out starts, of which each run has several)."""
 
 
 class NoRuns(Exception):
@@ -68,8 +72,12 @@ def shown(path: Path) -> str:
 
 
 def sweep_runs(sweep_file: Path, root: Path, smoke: bool = False):
-    """The exercise's runs (tools/sweep.py Run), as its sweep file lays them out."""
-    runs = load_spec(sweep_file).runs(root=str(root))
+    """The exercise's runs (tools/sweep.py Run), as its sweep file lays them out; in
+    smoke mode those of its first seed only, each on the SMOKE_FLAGS budget."""
+    spec = load_spec(sweep_file)
+    if smoke:
+        spec = replace(spec, seeds=spec.seeds[:1])
+    runs = spec.runs(root=str(root))
     if smoke:
         runs = [replace(r, flags=(*r.flags, *SMOKE_FLAGS)) for r in runs]
     return runs

@@ -5,9 +5,10 @@
 
 The check reads the Run's folders under `runs/`, says which it read, and trains
 nothing; it never writes the course's files (recording results/ex1.json is the
-author's step, record.py). With ZERO2ROBOT_EXERCISE_SMOKE=1 it trains the same sweep on
-a tiny budget in a temporary folder and judges that: the pipeline is proven, no science
-is asserted.
+author's step, record.py). With ZERO2ROBOT_EXERCISE_SMOKE=1 it trains the same sweep,
+its first seed only in each arm, on a tiny budget in a temporary folder and judges that
+(tools/exercise_runs.py's SMOKE_FLAGS): the pipeline is proven, no science is
+asserted.
 """
 
 from __future__ import annotations

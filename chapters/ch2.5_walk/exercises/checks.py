@@ -10,9 +10,10 @@ never writes the course's files; recording the chapter's results/<id>.json is th
 author's step, record.py.
 
 The normal test suite never collects these (its testpaths are tests/). With
-ZERO2ROBOT_EXERCISE_SMOKE=1 they train the same sweep on a tiny budget in a temporary
-folder and judge that: the pipeline is proven end to end but no science is asserted
-(CI runs that mode).
+ZERO2ROBOT_EXERCISE_SMOKE=1 they train the same sweep, its first seed only in each arm,
+on a tiny budget in a temporary folder and judge that (tools/exercise_runs.py's
+SMOKE_FLAGS): the pipeline is proven end to end but no science is asserted (CI runs that
+mode).
 """
 
 from __future__ import annotations

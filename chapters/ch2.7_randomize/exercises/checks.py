@@ -7,8 +7,9 @@ The check reads `runs/ch2.7_ex1/` (READER_RUNS in tools/exercise_runs.py), says 
 folders it read, and trains nothing: a run that is missing, unfinished or made with
 other flags than the sweep file's fails the check with the command that makes it. It
 never writes the course's files; recording the chapter's results is the author's step,
-record.py. With ZERO2ROBOT_EXERCISE_SMOKE=1 it trains the same sweep on a tiny budget
-in a temporary folder and judges that: the pipeline is proven, no science asserted.
+record.py. With ZERO2ROBOT_EXERCISE_SMOKE=1 it trains the same sweep, its first seed
+only in each arm, on a tiny budget in a temporary folder and judges that
+(tools/exercise_runs.py's SMOKE_FLAGS): the pipeline is proven, no science asserted.
 """
 
 from __future__ import annotations
