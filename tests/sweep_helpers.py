@@ -86,8 +86,9 @@ def run_alone(commands: list[list[str]]) -> None:
         )
 
 
-def comparable(path: Path) -> bytes | dict | list:
-    """A file's content without what legitimately records time."""
+def comparable(path: Path, resumed: bool = False) -> bytes | dict | list:
+    """A file's content without what legitimately records time (and, `resumed`, the
+    log's line per resume that says where it resumed: tests/test_walk.py checks it)."""
     if path.name == "run.json":
         record = json.loads(path.read_text())
         for key in TIME_FIELDS:
@@ -96,15 +97,16 @@ def comparable(path: Path) -> bytes | dict | list:
         record["artifact_sha256"].pop("train.log")  # the log's wall-clock line
         return record
     if path.name == "train.log":
-        return [
-            s for s in path.read_text().splitlines() if not s.startswith("wall clock:")
-        ]
+        skip = ("wall clock:", "resumed from ") if resumed else ("wall clock:",)
+        return [s for s in path.read_text().splitlines() if not s.startswith(skip)]
     return path.read_bytes()
 
 
-def assert_same_artifacts(a: Path, b: Path) -> None:
+def assert_same_artifacts(a: Path, b: Path, resumed: bool = False) -> None:
+    """Run folder `a` holds the files `b` does, each the same (`comparable`); `a`'s
+    run was interrupted and `resumed` there."""
     files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
     files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
     assert files_a == files_b and len(files_a) >= 5
     for rel in files_a:
-        assert comparable(a / rel) == comparable(b / rel), rel
+        assert comparable(a / rel, resumed) == comparable(b / rel), rel
