@@ -6,11 +6,9 @@ from __future__ import annotations
 
 import hashlib
 import json
-import shutil
 import signal
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from sweep_helpers import (
@@ -29,17 +27,37 @@ from tools import sweep
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory) -> dict:
-    """The two runs through the sweep, then the printed commands alone, each moved aside
-    after so that the next writes to the same --out (which run.json records)."""
+    """The two runs through the sweep once: Ctrl-C once both are past their first
+    evaluation (mid-training), --resume to the end, and --resume again (nothing left
+    to train). Then the printed commands alone. Each set is moved aside after, so that
+    the next writes to the same --out (which run.json records)."""
     top = tmp_path_factory.mktemp("sweep")
     root = top / "runs"
-    proc = run_sweep(root, timeout=600)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    proc, head, seen = start_sweep(root), [], set()
+    for line in proc.stdout:
+        head.append(line)
+        if "] step    200/600" in line:
+            seen.add(line.split("]")[0])
+            if len(seen) == 2:
+                proc.send_signal(signal.SIGINT)
+                break
+    rest, _ = proc.communicate(timeout=300)
+    stopped = {"code": proc.returncode, "rest": rest, "out": "".join(head) + rest}
+    stopped["checkpoints"] = len(list(root.rglob("checkpoint.pt")))
+    resumed = run_sweep(root, "--resume", timeout=600)
+    again = run_sweep(root, "--resume", timeout=300)
     root.rename(top / "via_sweep")
-    commands = planned_commands(proc.stdout)
+    commands = planned_commands(stopped["out"])
     run_alone(commands)
     root.rename(top / "alone")
-    return {"top": top, "root": root, "stdout": proc.stdout, "commands": commands}
+    return {
+        "top": top,
+        "root": root,
+        "stopped": stopped,
+        "resumed": resumed,
+        "again": again,
+        "commands": commands,
+    }
 
 
 def test_plan_fills_the_cores():
@@ -188,7 +206,7 @@ def test_a_failing_run_fails_the_sweep_with_its_stderr(tmp_path):
 
 
 def test_the_sweep_prints_its_plan_and_a_line_per_run(tiny):
-    out = tiny["stdout"]
+    out, resumed = tiny["stopped"]["out"], tiny["resumed"].stdout
     assert out.splitlines()[0].startswith("sweep: 2 runs (0 already done), 2 at a time")
     threads = str(max(1, sweep.cpu_cores() // 2))
     assert [c[-4:] for c in tiny["commands"]] == [
@@ -205,49 +223,39 @@ def test_the_sweep_prints_its_plan_and_a_line_per_run(tiny):
         assert any(
             s.startswith("ok       exit   0")
             and s.endswith(f"tiny/blind_velocity={b}/seed0")
-            for s in out.splitlines()
+            for s in resumed.splitlines()
         )
-    assert out.rstrip().endswith("sweep: all 2 runs finished")
+    assert resumed.rstrip().endswith("sweep: all 2 runs finished")
 
 
 def test_a_sweep_run_is_what_its_command_alone_writes(tiny):
-    for b in ("false", "true"):
-        rel = Path("tiny") / f"blind_velocity={b}" / "seed0"
+    """Stopped by Ctrl-C and resumed, too: every artifact is the command's alone (the
+    log has, besides, the line that says where it resumed)."""
+    for rel in BOTH:
         assert_same_artifacts(
-            tiny["top"] / "via_sweep" / rel, tiny["top"] / "alone" / rel
+            tiny["top"] / "via_sweep" / rel, tiny["top"] / "alone" / rel, resumed=True
         )
 
 
 def test_ctrl_c_stops_every_run_with_a_checkpoint_and_resume_finishes(tiny):
-    root = tiny["root"]
-    proc = start_sweep(root)
-    seen = set()
-    for line in proc.stdout:  # both runs are past their first eval: mid-training
-        if "] step    200/600" in line:
-            seen.add(line.split("]")[0])
-            if len(seen) == 2:
-                proc.send_signal(signal.SIGINT)
-                break
-    rest, _ = proc.communicate(timeout=300)
-    assert proc.returncode == 130, rest
+    stopped, resumed, again = tiny["stopped"], tiny["resumed"], tiny["again"]
+    rest = stopped["rest"]
+    assert stopped["code"] == 130, stopped["out"]
     assert (
         rest.count("checkpoint written") == 2
         and "continue with: python tools/sweep.py" in rest
         and rest.rstrip().endswith("--resume")
     )
-    assert len(list(root.rglob("checkpoint.pt"))) == 2
-    resumed = run_sweep(root, "--resume", timeout=600)
+    assert stopped["checkpoints"] == 2
     assert resumed.returncode == 0, resumed.stdout + resumed.stderr
     assert resumed.stdout.count(" --resume\n") == 2
     for rel in BOTH:
         for name in ("training_curve.csv", "walk_actor.onnx", "hero_rollout.json"):
-            assert (root / rel / name).read_bytes() == (
+            assert (tiny["top"] / "via_sweep" / rel / name).read_bytes() == (
                 tiny["top"] / "alone" / rel / name
             ).read_bytes(), (rel, name)
-    again = run_sweep(root, "--resume", timeout=300)
     assert again.returncode == 0 and "2 runs (2 already done)" in again.stdout
     assert again.stdout.count("done     exit   0") == 2
-    shutil.rmtree(root)
 
 
 def test_resume_reuses_a_finished_run_only_if_this_walk_py_made_it(tmp_path):
