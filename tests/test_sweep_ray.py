@@ -21,10 +21,11 @@ from sweep_helpers import (
     start_sweep,
 )
 
-LONGER = "--set=total_steps=1000"
+LONGER = "--set=total_steps=800"
 """The tiny runs, longer: Ctrl-C once both have their first checkpoint (step 200) must
-land mid-training, and on Ray it travels through a flag each run's task polls once a
-second; 800 steps of training are left then. The runs alone get the same flag."""
+land mid-training, and on Ray it reaches walk.py through a flag that each run's task
+polls once a second (up to about 1.5 s); 600 steps (three evaluations) are left then,
+some 6 s of a quiet core. The runs alone get the same flag."""
 
 
 @pytest.fixture(scope="module")
