@@ -1,12 +1,12 @@
-"""tools/sweep.py on a local Ray instance (as on a cluster): Ctrl-C brings every run's
-checkpoint back, and --resume on Ray finishes each run from its own checkpoint with
-what its command alone writes. A file of its own, apart from tests/test_sweep.py's
-local runs, so that pytest-xdist's --dist loadfile can run the two on different
-workers."""
+"""tools/sweep.py on a local Ray instance (as on a cluster): the runs write what their
+commands alone write, and Ctrl-C brings every run's checkpoint back for --resume. A file
+of its own, apart from tests/test_sweep.py's local runs, so that pytest-xdist's
+--dist loadfile can run the two on different workers."""
 
 from __future__ import annotations
 
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -18,14 +18,9 @@ from sweep_helpers import (
     planned_commands,
     run_alone,
     run_sweep,
-    start_sweep,
+    start_sweep_command,
+    sweep_cli,
 )
-
-LONGER = "--set=total_steps=800"
-"""The tiny runs, longer: Ctrl-C once both have their first checkpoint (step 200) must
-land mid-training, and on Ray it reaches walk.py through a flag that each run's task
-polls once a second (up to about 1.5 s); 600 steps (three evaluations) are left then,
-some 6 s of a quiet core. The runs alone get the same flag."""
 
 
 @pytest.fixture(scope="module")
@@ -46,13 +41,24 @@ def alone(tmp_path_factory) -> dict:
     same --out (which run.json records)."""
     top = tmp_path_factory.mktemp("sweep")
     root = top / "runs"
-    plan = run_sweep(root, LONGER, "--dry-run", timeout=300)
+    plan = run_sweep(root, "--dry-run", timeout=300)
     assert plan.returncode == 0 and not root.exists(), plan.stdout + plan.stderr
     commands = planned_commands(plan.stdout)
     assert len(commands) == 2, plan.stdout
     run_alone(commands)
     root.rename(top / "alone")
     return {"top": top, "root": root}
+
+
+def test_on_a_ray_cluster_the_runs_write_the_same_artifacts(ray_address, alone):
+    root = alone["root"]
+    shutil.rmtree(root, ignore_errors=True)
+    proc = run_sweep(root, "--ray-address", ray_address, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f"(Ray at {ray_address}: 2 CPUs" in proc.stdout
+    for rel in BOTH:
+        assert_same_artifacts(root / rel, alone["top"] / "alone" / rel)
+    shutil.rmtree(root)
 
 
 def wait_until(condition, proc: subprocess.Popen, what: str) -> None:
@@ -69,41 +75,48 @@ def interrupted_steps(out: str) -> dict[str, int]:
     return {name: int(step) for name, step in found}
 
 
-def test_ctrl_c_on_ray_brings_the_checkpoints_back_and_resume_writes_the_same_artifacts(
-    ray_address, alone
+def test_ctrl_c_on_ray_brings_the_checkpoints_back_and_resume_continues_them(
+    tmp_path, ray_address
 ):
-    """Ctrl-C once both runs have checkpointed, so mid-training: each checkpoints and
-    stops. A --resume on Ray starts each from its own checkpoint and finishes it with
-    what its command alone writes, artifact by artifact."""
-    root = alone["root"]
-    checkpoints = [root / rel / "checkpoint.pt" for rel in BOTH]
-    proc = start_sweep(root, LONGER, "--ray-address", ray_address)
-    try:
-        wait_until(
-            lambda: all(c.exists() for c in checkpoints), proc, "both checkpoints"
-        )
-        proc.send_signal(signal.SIGINT)
-        first, _ = proc.communicate(timeout=300)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 130, first
-    assert f"(Ray at {ray_address}: 2 CPUs" in first
-    assert first.count("checkpoint written") == 2, first
-    assert first.count("stopped  exit 130") == 2, first
+    """Runs far too long to finish, so that Ctrl-C always lands mid-training: each
+    run checkpoints, and a --resume on Ray starts each from its own checkpoint.
+    (Resumed artifacts equal to the uninterrupted run's: the local test above.)"""
+    root = tmp_path / "runs"
+    long = sweep_cli(root, "--set=total_steps=50000", "--ray-address", ray_address)
+    checkpoints = [
+        root / "tiny" / f"blind_velocity={b}" / "seed0" / "checkpoint.pt"
+        for b in ("false", "true")
+    ]
+
+    def stop_when(condition, what: str, command: list[str]) -> str:
+        proc = start_sweep_command(command)
+        try:
+            wait_until(condition, proc, what)
+            proc.send_signal(signal.SIGINT)
+            out, _ = proc.communicate(timeout=300)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        assert proc.returncode == 130, out
+        assert out.count("checkpoint written") == 2, out
+        assert out.count("stopped  exit 130") == 2, out
+        return out
+
+    first = stop_when(
+        lambda: all(c.exists() for c in checkpoints), "both checkpoints", long
+    )
     stopped_at = interrupted_steps(first)
     assert len(stopped_at) == 2 and min(stopped_at.values()) >= 200, first
     assert first.rstrip().endswith("--resume")
+    written = [c.stat().st_mtime_ns for c in checkpoints]
 
-    resumed = run_sweep(
-        root, LONGER, "--ray-address", ray_address, "--resume", timeout=600
+    resumed = stop_when(
+        lambda: all(c.stat().st_mtime_ns != w for c, w in zip(checkpoints, written)),
+        "new checkpoints from the resumed runs",
+        [*long, "--resume"],
     )
-    assert resumed.returncode == 0, resumed.stdout + resumed.stderr
     for name, step in stopped_at.items():
         assert re.search(
-            rf"^\[{re.escape(name)}\] resumed from .* at step {step}$",
-            resumed.stdout,
-            re.M,
-        ), (name, step, resumed.stdout)
-    for rel in BOTH:
-        assert_same_artifacts(root / rel, alone["top"] / "alone" / rel, resumed=True)
+            rf"^\[{re.escape(name)}\] resumed from .* at step {step}$", resumed, re.M
+        ), (name, step, resumed)
+        assert interrupted_steps(resumed)[name] > step
