@@ -153,40 +153,55 @@ def test_a_bad_range_is_refused_by_the_real_command_before_any_work(tmp_path):
     assert not out.exists()
 
 
-def test_a_tiny_run_writes_its_own_actor_and_measures_the_nominal_body(
-    randomize, tmp_path
-):
-    import json
+SHOVED = [*TINY, "--shove_every", "0.2"]
+"""TINY with a training shove about every 0.2 s: an interrupted run must continue
+those draws too."""
+
+
+@pytest.fixture(scope="module")
+def whole_run(randomize, tmp_path_factory):
+    """A tiny run to the end, in this process (main is the command's): the folder the
+    interrupted run's resume must match, and the record the flags are read from."""
+    import signal
 
     import torch
 
-    out, threads = tmp_path / "run", torch.get_num_threads()
-    try:  # main sets this process's torch threads (TINY's 1); later tests keep theirs
-        assert randomize.main([*TINY, "--out", str(out)]) == 0
+    out, threads = tmp_path_factory.mktemp("whole") / "run", torch.get_num_threads()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:  # main sets the process's torch threads and signal handlers: give them back
+        assert randomize.main([*SHOVED, "--out", str(out)]) == 0
     finally:
         torch.set_num_threads(threads)
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
+    return out
 
-    record = json.loads((out / "run.json").read_text())
+
+def test_a_tiny_run_writes_its_own_actor_and_measures_the_nominal_body(whole_run):
+    import json
+
+    record = json.loads((whole_run / "run.json").read_text())
     assert record["actor"] == "randomize_actor.onnx"
-    assert (out / "randomize_actor.onnx").is_file()
+    assert (whole_run / "randomize_actor.onnx").is_file()
     assert record["args"]["friction_min"] == 0.5 and record["args"]["latency_max"] == 2
-    log = (out / "train.log").read_text()
+    log = (whole_run / "train.log").read_text()
     assert log.startswith("randomize.py  seed 0") and "friction_min 0.5" in log
 
 
-def test_an_interrupted_run_resumes_to_the_uninterrupted_runs_actor(tmp_path):
+def test_an_interrupted_run_resumes_to_the_uninterrupted_runs_actor(
+    whole_run, tmp_path
+):
     """Ctrl-C mid-run, then --resume: the bodies drawn, the shoves (drawn as the env
     steps, from the run's one generator) and the learning continue bit for bit, so the
-    final actor is the uninterrupted run's."""
+    final actor is the uninterrupted run's (made in the test process: the command's
+    main, the same bytes)."""
     import signal
     import subprocess
 
     from walk_helpers import start_as_from_a_terminal
 
-    budget = [*TINY, "--shove_every", "0.2"]
-    whole, cut = tmp_path / "whole", tmp_path / "cut"
-    command = [sys.executable, str(PROGRAM), *budget]
-    subprocess.run([*command, "--out", str(whole)], check=True, timeout=300)
+    whole, cut = whole_run, tmp_path / "cut"
+    command = [sys.executable, str(PROGRAM), *SHOVED]
     proc = start_as_from_a_terminal([*command, "--out", str(cut)])
     for line in proc.stdout:
         if "step    400/600" in line:

@@ -28,7 +28,7 @@ from test_build_pendulum_chapter import (
 from build_site import write
 
 from . import layout
-from .test_layout import WIDE, WIDTHS, _open, screenshot, without_js
+from .test_layout import WIDE, WIDTHS, _open, _open_in, screenshot, without_js
 from .test_layout import screenshots as layout_screenshots
 from .test_player import go_live
 
@@ -49,14 +49,14 @@ def pendulum_site(tmp_path_factory) -> Path:
 @pytest.mark.parametrize("scheme", ["light", "dark"])
 @pytest.mark.parametrize("width", WIDTHS)
 def test_the_pendulum_pages_read_at_every_width(
-    new_page, pendulum_site, screenshots, width, scheme
+    shared_page, pendulum_site, screenshots, width, scheme
 ):
     found = []
     for name, rel in {
         "front": "index.html",
         "chapter": f"{CHAPTER}/index.html",
     }.items():
-        page = _open(new_page, (pendulum_site / rel).as_uri(), width, scheme)
+        page = _open_in(shared_page, (pendulum_site / rel).as_uri(), width, scheme)
         shot = f"pendulum-{name}-{width}-{scheme}.png"
         screenshot(page, screenshots, shot, full_page=True)
         where = f"pendulum {name} at {width} px, {scheme}"
