@@ -34,6 +34,11 @@ def ray_address():
     ray.shutdown()
 
 
+SHORTER = "--set=total_steps=400"
+"""Evaluations at 200 and 400 only: a run on Ray must write its command's bytes at any
+budget, and each of the four runs trains a third less than TINY's 600 steps."""
+
+
 @pytest.fixture(scope="module")
 def alone(tmp_path_factory) -> dict:
     """The two runs' commands as the sweep plans them (--dry-run, which trains
@@ -41,7 +46,7 @@ def alone(tmp_path_factory) -> dict:
     same --out (which run.json records)."""
     top = tmp_path_factory.mktemp("sweep")
     root = top / "runs"
-    plan = run_sweep(root, "--dry-run", timeout=300)
+    plan = run_sweep(root, SHORTER, "--dry-run", timeout=300)
     assert plan.returncode == 0 and not root.exists(), plan.stdout + plan.stderr
     commands = planned_commands(plan.stdout)
     assert len(commands) == 2, plan.stdout
@@ -53,7 +58,7 @@ def alone(tmp_path_factory) -> dict:
 def test_on_a_ray_cluster_the_runs_write_the_same_artifacts(ray_address, alone):
     root = alone["root"]
     shutil.rmtree(root, ignore_errors=True)
-    proc = run_sweep(root, "--ray-address", ray_address, timeout=600)
+    proc = run_sweep(root, SHORTER, "--ray-address", ray_address, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f"(Ray at {ray_address}: 2 CPUs" in proc.stdout
     for rel in BOTH:
