@@ -312,17 +312,18 @@ class SharedPages:
     KEEP = 8
     """The most pages kept at once: the least recently used is closed past that (a
     test asking for it again gets a new one), so that no module holds a Chromium page
-    per case."""
+    per case. A module that reads the same pages in several tests may keep more
+    (SHARED_PAGES in the module)."""
 
-    def __init__(self, browser):
-        self.browser = browser
+    def __init__(self, browser, keep: int = KEEP):
+        self.browser, self.keep = browser, keep
         self.kept: dict = {}  # key -> (context, page, console, coverage), oldest first
 
     def get(self, key, setup, options: dict):
         if key in self.kept:
             self.kept[key] = self.kept.pop(key)  # the most recently used, now
         else:
-            while len(self.kept) >= self.KEEP:
+            while len(self.kept) >= self.keep:
                 self.drop(next(iter(self.kept)))
             ctx = self.browser.new_context(**options)
             page = ctx.new_page()
@@ -346,8 +347,10 @@ class SharedPages:
 
 
 @pytest.fixture(scope="module")
-def _shared_pages(browser):
-    pages = SharedPages(browser)
+def _shared_pages(browser, request):
+    pages = SharedPages(
+        browser, getattr(request.module, "SHARED_PAGES", SharedPages.KEEP)
+    )
     yield pages
     for key in list(pages.kept):
         pages.drop(key)

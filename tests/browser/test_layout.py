@@ -45,6 +45,10 @@ WIDTHS = (1280, 768, 390, 360)
 WIDE = 1280
 """From this width on, every table fits its column without a scroller, and so does
 every code block."""
+SHARED_PAGES = len(PAGES) * len(WIDTHS) + 2 * len(CHAPTERS)
+"""Pages kept open in this module (tests/browser/conftest.py's shared_page): every page
+with JS at every width, which the robot, gauge and curve-point tests read again after
+the layout test, and the JS-off ones, one per chapter and scheme."""
 SCREENS = ((1280, 720), (390, 740))
 """A laptop's browser window and a phone's, width by height in CSS px: the player and
 its controls fit either."""
@@ -179,9 +183,10 @@ def test_the_posters_fit_and_read_with_js_off(
 @pytest.mark.parametrize("chapter", CHAPTERS)
 @pytest.mark.parametrize("width", WIDTHS)
 def test_the_whole_robot_stays_in_view_on_every_frame(
-    new_page, real_site, width, chapter
+    shared_page, real_site, width, chapter
 ):
-    page = _open(new_page, (real_site / CHAPTERS[chapter]).as_uri(), width, "light")
+    url = (real_site / CHAPTERS[chapter]).as_uri()
+    page = _open_in(shared_page, url, width, "light")
     page.wait_for_selector(".z2r-player.z2r-js")
     seen = page.evaluate(layout.GEOMS_IN_VIEW)
     assert seen["frames"] > 100, seen
@@ -211,12 +216,12 @@ def test_the_player_and_its_controls_fit_one_screen(
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-def test_the_close_ups_gauge_moves_inside_its_window(new_page, real_site, width):
+def test_the_close_ups_gauge_moves_inside_its_window(shared_page, real_site, width):
     """For each chapter whose robot travels, the progress bar and the distance
     readout sit in the close-up's window and the bar fills as the episode goes."""
     found, bars = [], 0
     for chapter, rel in CHAPTERS.items():
-        page = _open(new_page, (real_site / rel).as_uri(), width, "light")
+        page = _open_in(shared_page, (real_site / rel).as_uri(), width, "light")
         page.wait_for_selector(".z2r-player.z2r-js")
         seen = page.evaluate(layout.GAUGE)
         bars += seen["bar"]
@@ -228,11 +233,12 @@ def test_the_close_ups_gauge_moves_inside_its_window(new_page, real_site, width)
 @pytest.mark.parametrize("width", WIDTHS)
 @pytest.mark.parametrize("chapter", CHAPTERS)
 def test_a_curve_point_loads_its_snapshot_at_every_width(
-    new_page, real_site, chapter, width
+    shared_page, real_site, chapter, width
 ):
     """The training curve drawn for this width (wide or narrow) is the one whose
     points choose: clicking its first snapshot's point plays that snapshot."""
-    page = _open(new_page, (real_site / CHAPTERS[chapter]).as_uri(), width, "light")
+    url = (real_site / CHAPTERS[chapter]).as_uri()
+    page = _open_in(shared_page, url, width, "light")
     page.wait_for_selector(".z2r-player.z2r-js")
     points = page.locator('.tc-point[role="radio"]:visible')
     assert points.count() > 1, "the curve shown has no choosable points"
