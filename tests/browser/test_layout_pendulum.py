@@ -100,15 +100,27 @@ def player_site(request, pendulum_site, tmp_path_factory) -> Path:
     return root / "site"
 
 
-def _player(new_page, site: Path, width: int):
-    page = _open(new_page, (site / CHAPTER / "index.html").as_uri(), width, "light")
+SHARED_PAGES = 2 * len(WIDTHS) * 2 + 2
+"""Pages kept open in this module (tests/browser/conftest.py's shared_page): the front
+page and the chapter with JS at every width on the tiny runs' site (which the frame
+checks read again), the chapter at every width on the committed run's site, and the
+JS-off chapter in each scheme."""
+
+
+def _player(shared_page, site: Path, width: int):
+    """The chapter's player at `width`, kept for the module's frame checks: each scrubs
+    to the frames it reads itself."""
+    url = (site / CHAPTER / "index.html").as_uri()
+    page = _open_in(shared_page, url, width, "light")
     page.wait_for_selector(".z2r-player.z2r-js")
     return page
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-def test_the_whole_pendulum_stays_in_view_on_every_frame(new_page, player_site, width):
-    seen = _player(new_page, player_site, width).evaluate(layout.GEOMS_IN_VIEW)
+def test_the_whole_pendulum_stays_in_view_on_every_frame(
+    shared_page, player_site, width
+):
+    seen = _player(shared_page, player_site, width).evaluate(layout.GEOMS_IN_VIEW)
     assert seen["frames"] > 100, seen
     assert not seen["outside"], (
         f"{len(seen['outside'])} geom positions outside the viewer, first: "
@@ -118,7 +130,9 @@ def test_the_whole_pendulum_stays_in_view_on_every_frame(new_page, player_site, 
 
 def test_the_whole_pendulum_stays_in_view_live(new_page, player_site):
     """The same framing in Live: the actor on MuJoCo in the page (nothing to shove)."""
-    page = _player(new_page, player_site, 390)
+    url = (player_site / CHAPTER / "index.html").as_uri()
+    page = _open(new_page, url, 390, "light")
+    page.wait_for_selector(".z2r-player.z2r-js")
     go_live(page)
     seen = page.evaluate(layout.GEOMS_IN_VIEW_LIVE, -1)
     assert seen["frames"] > 100, seen
@@ -129,21 +143,21 @@ def test_the_whole_pendulum_stays_in_view_live(new_page, player_site):
 
 
 @pytest.mark.parametrize("width", WIDTHS)
-def test_the_pendulums_sweep_fills_most_of_the_view(new_page, player_site, width):
+def test_the_pendulums_sweep_fills_most_of_the_view(shared_page, player_site, width):
     """Framed tightly: over the recorded episode the pole reaches across at least
     60% of the viewer's smaller side, both across and up and down (the camera frames
     a robot that stays put by its sweep, to both sides, not by the quadruped's 2.4 m
     window over the whole poster; a camera that followed the pole's middle drew it
     swinging over less than half the width)."""
-    got = _player(new_page, player_site, width).evaluate(layout.SWEEP)
+    got = _player(shared_page, player_site, width).evaluate(layout.SWEEP)
     assert min(got["sweep"]) >= 0.6 * min(got["viewer"]), got
 
 
-def test_the_pole_turns_on_its_mount(new_page, player_site):
+def test_the_pole_turns_on_its_mount(shared_page, player_site):
     """The camera holds still for a robot that stays put: on every frame the pole's
     hinge end is drawn where the mount is (a camera that followed the pole's middle
     would carry the hinge off the mount as it swings)."""
-    page = _player(new_page, player_site, 768)
+    page = _player(shared_page, player_site, 768)
     frames = page.evaluate(layout.GEOM_AT, ["hero-geom-pole", "hero-geom-mount"])
     mount = frames[0][1][0]  # a cylinder along y: both its ends are its centre
     end = min((0, 1), key=lambda k: math.dist(frames[0][0][k], mount))  # the hinge
