@@ -94,32 +94,14 @@ def walk():
 
 
 @pytest.fixture
-def keep_threads():
-    """walk.py's train() sets torch's thread count; give the test process its own
-    back."""
-    import torch
-
-    threads = torch.get_num_threads()
-    yield
-    torch.set_num_threads(threads)
-
-
-@pytest.fixture
 def keep_process_state():
-    """A chapter program's main() or parse_config() called in the test process, for a
-    flag it must refuse: should the refusal not come, main() would train, setting
-    torch's thread count and its own Ctrl-C and SIGTERM handlers; give the test process
-    its own back either way."""
-    import signal
+    """A chapter program's main(), train() or parse_config() called in the test
+    process: torch's thread count and the signal handlers given back after
+    (walk_helpers.process_state_kept)."""
+    from walk_helpers import process_state_kept
 
-    import torch
-
-    threads = torch.get_num_threads()
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    yield
-    torch.set_num_threads(threads)
-    for s, handler in handlers.items():
-        signal.signal(s, handler)
+    with process_state_kept():
+        yield
 
 
 @pytest.fixture(scope="session")

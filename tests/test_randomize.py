@@ -162,18 +162,11 @@ those draws too."""
 def whole_run(randomize, tmp_path_factory):
     """A tiny run to the end, in this process (main is the command's): the folder the
     interrupted run's resume must match, and the record the flags are read from."""
-    import signal
+    from walk_helpers import process_state_kept
 
-    import torch
-
-    out, threads = tmp_path_factory.mktemp("whole") / "run", torch.get_num_threads()
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:  # main sets the process's torch threads and signal handlers: give them back
+    out = tmp_path_factory.mktemp("whole") / "run"
+    with process_state_kept():  # main sets torch's threads and the signal handlers
         assert randomize.main([*SHOVED, "--out", str(out)]) == 0
-    finally:
-        torch.set_num_threads(threads)
-        for s, handler in handlers.items():
-            signal.signal(s, handler)
     return out
 
 

@@ -817,7 +817,7 @@ def test_an_evaluation_line_leads_with_the_outcome_and_counts_falls_where_they_h
 
 
 def test_where_episodes_can_end_early_each_baseline_line_counts_the_starts_kept_up(
-    walk, keep_threads, tmp_path
+    walk, keep_process_state, tmp_path
 ):
     """A quadruped can fall: finish()'s line for each baseline and for the learned
     actor ends with how many of the held-out starts stayed up, as the record counts

@@ -74,7 +74,9 @@ def test_flag_check_comes_before_any_work_in_a_real_process(tmp_path):
     assert not out.exists()
 
 
-def test_out_under_a_regular_file_is_refused_at_start(walk, tmp_path, keep_threads):
+def test_out_under_a_regular_file_is_refused_at_start(
+    walk, tmp_path, keep_process_state
+):
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
     with pytest.raises(SystemExit) as exit_:
@@ -90,7 +92,7 @@ def test_out_under_a_regular_file_is_refused_at_start(walk, tmp_path, keep_threa
     reason="root writes into a read-only folder anyway; "
     "the regular-file case above covers the check as root",
 )
-def test_read_only_out_is_refused_at_start(walk, tmp_path, keep_threads):
+def test_read_only_out_is_refused_at_start(walk, tmp_path, keep_process_state):
     out = tmp_path / "ro"
     out.mkdir()
     out.chmod(0o555)
@@ -108,7 +110,7 @@ def test_read_only_out_is_refused_at_start(walk, tmp_path, keep_threads):
     ids=["empty", "text", "truncated_zip"],
 )
 def test_corrupt_checkpoint_on_resume_names_the_file_and_what_to_do(
-    walk, tmp_path, content, keep_threads
+    walk, tmp_path, content, keep_process_state
 ):
     (tmp_path / MARKER).write_text("")
     (tmp_path / "checkpoint.pt").write_bytes(content)
@@ -121,14 +123,16 @@ def test_corrupt_checkpoint_on_resume_names_the_file_and_what_to_do(
     assert (tmp_path / "checkpoint.pt").read_bytes() == content  # left for the user
 
 
-def test_resume_without_a_checkpoint_is_a_clear_error(walk, tmp_path, keep_threads):
+def test_resume_without_a_checkpoint_is_a_clear_error(
+    walk, tmp_path, keep_process_state
+):
     with pytest.raises(SystemExit) as exit_:
         walk.main([*TINY, "--out", str(tmp_path), "--resume"])
     assert "no checkpoint" in str(exit_.value.code)
     assert str(tmp_path / "checkpoint.pt") in str(exit_.value.code)
 
 
-def test_resume_with_other_flags_is_refused_by_name(walk, tmp_path, keep_threads):
+def test_resume_with_other_flags_is_refused_by_name(walk, tmp_path, keep_process_state):
     """A checkpoint whose config differs in a flag that changes the numbers."""
     cfg = walk.parse_config([*TINY, "--out", str(tmp_path)])
     blob = {"config": {**asdict(cfg), "hidden_dim": 64}}

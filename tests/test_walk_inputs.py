@@ -69,7 +69,7 @@ class RunsCode:
 
 
 def test_a_checkpoint_that_would_run_code_is_refused_and_runs_nothing(
-    walk, tmp_path, keep_threads
+    walk, tmp_path, keep_process_state
 ):
     flag = tmp_path / "pwned"
     out = tmp_path / "run"
@@ -109,7 +109,7 @@ def test_the_checkpoint_a_run_writes_loads_with_weights_only(stopped_run):
     ids=["no_buffer", "config_a_list", "alpha_of_another_size", "weights_too_small"],
 )
 def test_a_damaged_checkpoint_is_one_line_naming_what_is_wrong(
-    walk, stopped_run, tmp_path, damage, reason, keep_threads
+    walk, stopped_run, tmp_path, damage, reason, keep_process_state
 ):
     out = copy_of(stopped_run, tmp_path)
     blob = torch.load(out / "checkpoint.pt", weights_only=True)
@@ -140,7 +140,7 @@ def test_resume_after_the_stage_was_deleted_is_refused(
 
 
 def test_out_holding_someone_elses_files_is_refused_and_left_alone(
-    walk, tmp_path, keep_threads
+    walk, tmp_path, keep_process_state
 ):
     out = tmp_path / "u"
     (out / "snapshots").mkdir(parents=True)
@@ -156,14 +156,16 @@ def test_out_holding_someone_elses_files_is_refused_and_left_alone(
     assert sorted(p.name for p in out.iterdir()) == ["snapshots", "train.log"]
 
 
-def test_an_empty_out_is_refused(walk, keep_threads):
+def test_an_empty_out_is_refused(walk, keep_process_state):
     message = refusal(walk, *TINY, "--out", "")
     assert message == (
         "walk.py: error: --out is empty: name a folder for the run's artifacts"
     )
 
 
-def test_a_run_folder_is_taken_again_by_the_next_run(walk, tmp_path, keep_threads):
+def test_a_run_folder_is_taken_again_by_the_next_run(
+    walk, tmp_path, keep_process_state
+):
     """The marker is what makes a folder the runs' own: a second run replaces it."""
     out = tmp_path / "run"
     out.mkdir()
@@ -229,7 +231,7 @@ def test_sizes_that_cannot_fit_are_refused_saying_what_they_need(
 
 @pytest.mark.parametrize("device", ["foo", "cuda"])
 def test_a_device_that_is_not_there_leaves_no_folder(
-    walk, tmp_path, device, keep_threads
+    walk, tmp_path, device, keep_process_state
 ):
     if device == "cuda" and torch.cuda.is_available():
         pytest.skip("this machine has CUDA")
@@ -243,7 +245,7 @@ def test_a_device_that_is_not_there_leaves_no_folder(
 
 
 def test_a_full_disk_names_the_file_and_keeps_the_last_checkpoint(
-    walk, tmp_path, monkeypatch, capsys, keep_threads
+    walk, tmp_path, monkeypatch, capsys, keep_process_state
 ):
     import common.atomic
 

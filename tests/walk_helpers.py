@@ -3,6 +3,7 @@ line, and the exported actor run through onnxruntime."""
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import signal
 import subprocess
@@ -65,6 +66,23 @@ def load_walk():
     finally:
         signal.signal(signal.SIGINT, handler)
     return walk
+
+
+@contextlib.contextmanager
+def process_state_kept():
+    """A chapter program's main() or train() run in the test process sets torch's
+    thread count and its own Ctrl-C and SIGTERM handlers: give the test process its own
+    back after, however the call ended."""
+    import torch
+
+    threads = torch.get_num_threads()
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
 
 
 def walk_command(out: Path, *extra: str) -> list[str]:
