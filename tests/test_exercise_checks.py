@@ -154,13 +154,26 @@ def test_check_judges_what_the_readers_run_command_wrote(tmp_path, script):
         shutil.rmtree(out, ignore_errors=True)
 
 
+def exercise_sweeps() -> list[Path]:
+    """The sweep file of every exercise of every chapter: what its Run command runs."""
+    import yaml
+
+    found = []
+    for listing in sorted((REPO / "chapters").glob("*/exercises/exercises.yaml")):
+        for exercise in yaml.safe_load(listing.read_text(encoding="utf-8")):
+            program, sweep_file = exercise["command"].split()[1:3]
+            assert program == "tools/sweep.py", (listing, exercise["id"])
+            found.append(REPO / sweep_file)
+    assert found, "no chapter lists an exercise"
+    return found
+
+
 def test_smoke_mode_trains_each_arms_first_seed_on_the_smoke_budget():
     """CI's smoke mode (tools/exercise_runs.py's SMOKE_FLAGS) proves the pipeline, not
     the science: of every exercise's sweep it trains the runs of the first seed, every
     arm of the grid among them, each with the sweep file's flags and then the smoke
     budget's."""
-    for name in ("ch2.2_ex1", "ex1", "ex2", "ch2.7_ex1"):  # every exercise's sweep
-        path = REPO / "sweeps" / f"{name}.yaml"
+    for path in exercise_sweeps():
         spec = sweep.load_spec(path)
         full = exercise_runs.sweep_runs(path, Path("/r"))
         smoke = exercise_runs.sweep_runs(path, Path("/r"), smoke=True)
