@@ -14,7 +14,7 @@ folder left half-made (a worker killed mid-run) be made again, never read.
 
 Only runs that the tests read and whose --out path no test compares are shared: a run
 records its command, --out included, so a test that checks that path keeps its own
-run. A test that changes a run's files copies the folder first (`copy_run`)."""
+run. A test that changes a run's files copies the folder first."""
 
 from __future__ import annotations
 
@@ -69,9 +69,3 @@ def shared_run(
             )
             (folder / DONE).write_text(key + "\n")
     return out
-
-
-def copy_run(run: Path, dest: Path) -> Path:
-    """A shared run's folder copied to `dest`, for a test that may change it."""
-    shutil.copytree(run, dest)
-    return dest

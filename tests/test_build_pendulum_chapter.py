@@ -12,7 +12,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from shared_runs import copy_run, shared_run
+from shared_runs import shared_run
 from test_build_support import parse_html, phone_filmstrip_problems
 from test_sac_chapter import SAC, TINY
 
@@ -91,10 +91,10 @@ def make_course(root: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     (chapter / "meta.yaml").write_text(META_YAML)
     (chapter / "chapter.md").write_text(CHAPTER_MD)
     out = root / "policies" / CHAPTER
-    copy_run(shared_run(tmp_path_factory, SAC, TINY), out)
+    shutil.copytree(shared_run(tmp_path_factory, SAC, TINY), out)
     for seed in SEEDS:
         run = shared_run(tmp_path_factory, SAC, [*TINY, "--seed", str(seed)])
-        copy_run(run, out / "seeds" / f"seed{seed}")
+        shutil.copytree(run, out / "seeds" / f"seed{seed}")
     return root
 
 
